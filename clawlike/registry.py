@@ -1,0 +1,155 @@
+"""Name registries for problems, Riemann solvers and source terms.
+
+Built-in entries register themselves with a decorator; third-party packages add
+entries through the entry-point groups ``clawlike.problems``,
+``clawlike.riemann`` and ``clawlike.sources``. An entry point's object is the
+registered class itself (``"name = package.module:Class"``); a plugin that fails
+to import produces a warning, never a crash.
+
+Examples
+--------
+>>> from clawlike.registry import riemann_solvers
+>>> "roe" in riemann_solvers.names()
+True
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Callable
+from importlib import import_module
+from importlib.metadata import entry_points
+from typing import Any, TypeVar
+
+from clawlike.errors import ClawlikeInputError, suggest
+
+__all__ = [
+    "Registry",
+    "problems",
+    "riemann_solvers",
+    "sources",
+    "register_problem",
+    "register_riemann",
+    "register_source",
+]
+
+T = TypeVar("T")
+
+
+class Registry:
+    """A mapping from names to classes, merged from built-ins and entry points.
+
+    Parameters
+    ----------
+    kind : str
+        Human-readable kind (``"problem"``), used in error messages.
+    group : str
+        Entry-point group searched for plugins.
+    builtin_modules : tuple of str
+        Modules imported (once, lazily) so that their decorators register the
+        built-in entries.
+    """
+
+    def __init__(self, kind: str, group: str, builtin_modules: tuple[str, ...]):
+        self.kind = kind
+        self.group = group
+        self._builtin_modules = builtin_modules
+        self._entries: dict[str, type] = {}
+        self._loaded = False
+
+    def register(self, name: str) -> Callable[[type[T]], type[T]]:
+        """Class decorator registering ``cls`` under ``name`` (sets ``cls.name``)."""
+
+        def decorator(cls: type[T]) -> type[T]:
+            cls.name = name  # type: ignore[attr-defined]
+            self._entries[name] = cls
+            return cls
+
+        return decorator
+
+    def _load(self) -> None:
+        if self._loaded:
+            return
+        self._loaded = True
+        for module in self._builtin_modules:
+            import_module(module)
+        for ep in entry_points(group=self.group):
+            if ep.name in self._entries:
+                continue
+            try:
+                obj = ep.load()
+            except Exception as exc:  # a broken plugin must not break clawlike
+                warnings.warn(
+                    f"clawlike: could not load {self.kind} plugin {ep.name!r} "
+                    f"({ep.value}): {exc}",
+                    RuntimeWarning,
+                    stacklevel=3,
+                )
+                continue
+            obj.name = ep.name
+            self._entries[ep.name] = obj
+
+    def reload(self) -> None:
+        """Forget cached entry points and scan them again (built-ins stay)."""
+        self._loaded = False
+        self._load()
+
+    def names(self) -> list[str]:
+        """Sorted list of registered names."""
+        self._load()
+        return sorted(self._entries)
+
+    def items(self) -> list[tuple[str, type]]:
+        """Sorted ``(name, class)`` pairs."""
+        self._load()
+        return sorted(self._entries.items())
+
+    def get(self, key: str | type) -> type:
+        """Look an entry up by name or return a class unchanged.
+
+        Raises
+        ------
+        ClawlikeInputError
+            For an unknown name; the message lists the known names and
+            suggests the closest one.
+        """
+        if isinstance(key, type):
+            return key
+        self._load()
+        try:
+            return self._entries[key]
+        except KeyError:
+            known = ", ".join(self.names())
+            raise ClawlikeInputError(
+                f"unknown {self.kind} {key!r}{suggest(key, self._entries)}; known: {known}"
+            ) from None
+
+    def __contains__(self, key: Any) -> bool:
+        self._load()
+        return key in self._entries
+
+
+problems = Registry(
+    "problem",
+    "clawlike.problems",
+    (
+        "clawlike.problems.simple",
+        "clawlike.problems.shallow_water",
+        "clawlike.problems.granular",
+    ),
+)
+riemann_solvers = Registry(
+    "Riemann solver",
+    "clawlike.riemann",
+    (
+        "clawlike.riemann.advection",
+        "clawlike.riemann.acoustics",
+        "clawlike.riemann.burgers",
+        "clawlike.riemann.shallow_water",
+    ),
+)
+sources = Registry("source term", "clawlike.sources", ("clawlike.sources.granular",))
+
+register_problem = problems.register
+register_riemann = riemann_solvers.register
+register_source = sources.register

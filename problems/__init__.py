@@ -1,0 +1,1 @@
+"""Built-in entries; see clawlike.registry."""

@@ -1,3 +1,40 @@
-"""clawlike: 1D finite-volume wave propagation in LeVeque's form, with granular flows."""
+"""clawlike: 1D finite-volume wave propagation in LeVeque's form, with granular flows.
+
+Quick use::
+
+    >>> import clawlike
+    >>> result = clawlike.run("dam-break", nx=100, t_final=0.2, frames=1)
+    >>> result.summary["cells"]
+    100
+"""
 
 __version__ = "0.1.0"
+
+from clawlike.api import configure, load_config, run, simulation  # noqa: E402
+from clawlike.errors import ClawlikeInputError, NonFiniteStateError  # noqa: E402
+from clawlike.grid import Grid  # noqa: E402
+from clawlike.problem import Monitor, Problem, parameter  # noqa: E402
+from clawlike.registry import (  # noqa: E402
+    register_problem,
+    register_riemann,
+    register_source,
+)
+from clawlike.riemann_base import ClawpackRiemannAdapter, RiemannSolver  # noqa: E402
+from clawlike.settings import RunSettings  # noqa: E402
+from clawlike.solver import RunResult, Simulation  # noqa: E402
+from clawlike.source_base import SourceContext, SourceTerm  # noqa: E402
+
+
+def open_run(path):
+    """Open a clawlike netCDF file as a CF-decoded :class:`xarray.Dataset`."""
+    from clawlike.output import open_run as _open_run
+
+    return _open_run(path)
+
+
+__all__ = [
+    "ClawlikeInputError", "ClawpackRiemannAdapter", "Grid", "Monitor", "NonFiniteStateError",
+    "Problem", "RiemannSolver", "RunResult", "RunSettings", "Simulation", "SourceContext",
+    "SourceTerm", "configure", "load_config", "open_run", "parameter", "register_problem",
+    "register_riemann", "register_source", "run", "simulation",
+]

@@ -1,0 +1,113 @@
+"""The Python entry points: build a configured run from names and values, and run it.
+
+One namespace holds problem parameters and run settings alike, as on the
+command line (``--set a=7 --set cfl=0.8``).
+
+Examples
+--------
+>>> from clawlike import run
+>>> result = run("dam-break", nx=200, order=1, t_final=0.5, frames=1)
+>>> result.q.shape
+(2, 200)
+"""
+
+from __future__ import annotations
+
+import tomllib
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from clawlike.errors import ClawlikeInputError, suggest
+from clawlike.problem import Problem
+from clawlike.registry import problems
+from clawlike.settings import RunSettings
+from clawlike.solver import RunResult, Simulation
+
+__all__ = ["configure", "simulation", "run", "load_config", "split_values"]
+
+
+def split_values(problem_cls: type[Problem], values: Mapping[str, Any],
+                 ) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Split one namespace into (problem parameters, run settings); unknown keys are errors."""
+    params, settings = {}, {}
+    parameter_names = problem_cls.parameter_names()
+    setting_names = RunSettings.names()
+    for key, value in values.items():
+        if key in parameter_names:
+            params[key] = value
+        elif key in setting_names:
+            settings[key] = value
+        else:
+            known = parameter_names + setting_names
+            raise ClawlikeInputError(
+                f"unknown parameter or setting {key!r} for problem {problem_cls.name!r}"
+                f"{suggest(key, known)}; see `clawlike show {problem_cls.name}`")
+    return params, settings
+
+
+def load_config(path: str | Path) -> dict[str, Any]:
+    """Read a scene TOML file: top-level keys, or tables ``[problem]`` and ``[settings]``.
+
+    A top-level ``problem = "name"`` key names the problem.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ClawlikeInputError(f"cannot read config {path}: {exc.strerror}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ClawlikeInputError(f"malformed TOML in {path}: {exc}") from None
+    flat: dict[str, Any] = {}
+    for key, value in data.items():
+        if isinstance(value, dict) and key in ("parameters", "settings"):
+            flat.update(value)
+        elif isinstance(value, dict):
+            raise ClawlikeInputError(f"unknown table [{key}] in {path}; use [parameters] "
+                                     "and [settings]")
+        else:
+            flat[key] = value
+    return flat
+
+
+def configure(problem: str | type[Problem] | Problem, values: Mapping[str, Any] | None = None,
+              ) -> tuple[Problem, RunSettings]:
+    """Resolve a problem and a namespace of values into a Problem and RunSettings.
+
+    The problem's ``defaults`` are applied first, then ``values``.
+    """
+    values = dict(values or {})
+    if isinstance(problem, Problem):
+        params, settings = split_values(type(problem), values)
+        instance = type(problem)(**{**problem.parameters(), **params})
+    else:
+        cls = problems.get(problem)
+        params, settings = split_values(cls, values)
+        instance = cls.from_mapping(params)
+    defaults = {k: v for k, v in instance.defaults.items() if k in RunSettings.names()}
+    return instance, RunSettings(**{**defaults, **settings})
+
+
+def simulation(problem: str | type[Problem] | Problem, **values: Any) -> Simulation:
+    """A ready-to-run :class:`~clawlike.solver.Simulation`."""
+    riemann = values.pop("riemann_solver", None)
+    instance, settings = configure(problem, values)
+    return Simulation(instance, settings, riemann_solver=riemann)
+
+
+def run(problem: str | type[Problem] | Problem, *, progress: bool = False,
+        **values: Any) -> RunResult:
+    """Run a problem and return its :class:`~clawlike.solver.RunResult` (no file written).
+
+    Parameters
+    ----------
+    problem : str, Problem subclass or instance
+    progress : bool
+        Show a progress bar on stderr.
+    **values
+        Problem parameters and run settings (``nx=400``, ``order=1``, ``a=7``...);
+        ``riemann_solver=`` passes a solver instance directly.
+    """
+    return simulation(problem, **values).run(progress=progress)

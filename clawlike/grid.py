@@ -1,0 +1,83 @@
+"""Uniform one-dimensional grid with ghost cells."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from clawlike.errors import ClawlikeInputError
+
+__all__ = ["Grid"]
+
+
+@dataclass(frozen=True)
+class Grid:
+    """A uniform grid of ``num_cells`` cells on ``[lower, upper]``.
+
+    Parameters
+    ----------
+    lower, upper : float
+        Domain ends [m]; ``upper > lower``.
+    num_cells : int
+        Number of interior cells, at least 1.
+    num_ghost : int
+        Ghost cells on each side (2 for the second-order wave-propagation step).
+
+    Examples
+    --------
+    >>> g = Grid(0.0, 1.0, 4)
+    >>> g.dx, g.centers.tolist()
+    (0.25, [0.125, 0.375, 0.625, 0.875])
+    >>> Grid.from_spacing(0.0, 2.0, dx=0.5).num_cells
+    4
+    """
+
+    lower: float
+    upper: float
+    num_cells: int
+    num_ghost: int = 2
+
+    def __post_init__(self) -> None:
+        for name in ("lower", "upper"):
+            value = getattr(self, name)
+            if not math.isfinite(value):
+                raise ClawlikeInputError(f"grid {name} must be finite, got {value}")
+        if not self.upper > self.lower:
+            raise ClawlikeInputError(
+                f"grid upper ({self.upper}) must exceed lower ({self.lower})"
+            )
+        if isinstance(self.num_cells, bool) or int(self.num_cells) != self.num_cells:
+            raise ClawlikeInputError(f"nx must be an integer, got {self.num_cells!r}")
+        if self.num_cells < 1:
+            raise ClawlikeInputError(f"nx must be at least 1, got {self.num_cells}")
+        if self.num_ghost < 2:
+            raise ClawlikeInputError("num_ghost must be at least 2")
+
+    @classmethod
+    def from_spacing(cls, lower: float, upper: float, dx: float, num_ghost: int = 2) -> Grid:
+        """Grid with cell width closest to ``dx`` [m] that divides the domain exactly."""
+        if not (math.isfinite(dx) and dx > 0):
+            raise ClawlikeInputError(f"dx must be a positive number, got {dx}")
+        return cls(lower, upper, max(1, round((upper - lower) / dx)), num_ghost)
+
+    @property
+    def dx(self) -> float:
+        """Cell width [m]."""
+        return (self.upper - self.lower) / self.num_cells
+
+    @property
+    def edges(self) -> np.ndarray:
+        """Cell edges, shape (num_cells + 1,) [m]."""
+        return self.lower + self.dx * np.arange(self.num_cells + 1)
+
+    @property
+    def centers(self) -> np.ndarray:
+        """Cell centres, shape (num_cells,) [m]."""
+        return self.lower + self.dx * (np.arange(self.num_cells) + 0.5)
+
+    @property
+    def interior(self) -> slice:
+        """Slice selecting the interior cells of a ghosted array."""
+        return slice(self.num_ghost, self.num_ghost + self.num_cells)

@@ -1,0 +1,288 @@
+"""The :class:`Problem` base class and typed parameters.
+
+A problem is a frozen dataclass whose fields are its physical parameters,
+each declared with :func:`parameter` (default, units, one-line help and the
+allowed range). It builds the grid, the initial state, the Riemann solver,
+the boundaries and the sources of one scene, and optionally an exact
+solution, per-frame diagnostics, a per-step monitor and a stop condition.
+
+Examples
+--------
+A new problem in a dozen lines (this example is run by the test suite):
+
+>>> from dataclasses import dataclass
+>>> import numpy as np
+>>> from clawlike import Problem, parameter, register_problem, run
+>>> from clawlike.boundaries import Periodic
+>>> @register_problem("square-wave-doc")
+... @dataclass(frozen=True)
+... class SquareWave(Problem):
+...     '''Advection of a square wave around a periodic domain.'''
+...     speed: float = parameter(1.0, units="m s-1", help="advection speed")
+...     defaults = {"solver": "advection", "t_final": 1.0, "nx": 50}
+...     def domain(self):
+...         return 0.0, 1.0
+...     def solver_parameters(self):
+...         return {"u": self.speed}
+...     def initial_state(self, grid):
+...         x = grid.centers
+...         return np.where(abs(x - 0.5) < 0.25, 1.0, 0.0)[None], np.zeros((0, x.size))
+...     def boundaries(self):
+...         return Periodic(), Periodic()
+>>> result = run("square-wave-doc", order=1)
+>>> round(float(result.q[0].sum() * result.grid.dx), 12)   # mass is conserved
+0.5
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import typing
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+import numpy as np
+
+from clawlike.boundaries import Boundary, Extrapolation
+from clawlike.errors import ClawlikeInputError, suggest
+from clawlike.grid import Grid
+
+__all__ = ["Problem", "parameter", "coerce_value", "Monitor"]
+
+
+def parameter(default: Any, *, units: str = "1", help: str = "", minimum: float | None = None,
+              maximum: float | None = None, exclusive_minimum: bool = False,
+              choices: tuple | None = None) -> Any:
+    """Declare a problem parameter (a dataclass field with metadata).
+
+    Parameters
+    ----------
+    default
+        Default value; its type is the field's annotation.
+    units : str
+        UDUNITS string, ``"1"`` for dimensionless, ``""`` for none (strings, flags).
+    help : str
+        One-line description shown by ``clawlike show``.
+    minimum, maximum : float, optional
+        Allowed range (inclusive; ``exclusive_minimum`` makes ``minimum`` strict).
+    choices : tuple, optional
+        Allowed values for a string parameter.
+    """
+    return field(default=default, metadata={
+        "units": units, "help": help, "minimum": minimum, "maximum": maximum,
+        "exclusive_minimum": exclusive_minimum, "choices": choices})
+
+
+def coerce_value(name: str, value: Any, kind: type) -> Any:
+    """Convert ``value`` (possibly a string from the command line) to ``kind``.
+
+    Raises ClawlikeInputError naming the parameter when it cannot.
+
+    >>> coerce_value("a", "7", float), coerce_value("flag", "off", bool)
+    (7.0, False)
+    """
+    if kind is bool:
+        if isinstance(value, bool):
+            return value
+        text = str(value).strip().lower()
+        if text in ("1", "true", "yes", "on"):
+            return True
+        if text in ("0", "false", "no", "off"):
+            return False
+        raise ClawlikeInputError(f"{name} must be true or false, got {value!r}")
+    if kind is int:
+        if isinstance(value, bool):
+            raise ClawlikeInputError(f"{name} must be an integer, got {value!r}")
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            raise ClawlikeInputError(f"{name} must be an integer, got {value!r}") from None
+        if not math.isfinite(number) or number != int(number):
+            raise ClawlikeInputError(f"{name} must be an integer, got {value!r}")
+        return int(number)
+    if kind is float:
+        if isinstance(value, bool):
+            raise ClawlikeInputError(f"{name} must be a number, got {value!r}")
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            raise ClawlikeInputError(f"{name} must be a number, got {value!r}") from None
+        if not math.isfinite(number):
+            raise ClawlikeInputError(f"{name} must be finite, got {value!r}")
+        return number
+    if kind is str:
+        if not isinstance(value, str):
+            raise ClawlikeInputError(f"{name} must be a string, got {value!r}")
+        return value
+    return value
+
+
+def _field_type(cls: type, f: dataclasses.Field) -> type:
+    hints = typing.get_type_hints(cls)
+    kind = hints.get(f.name, f.type)
+    return kind if isinstance(kind, type) else object
+
+
+class Monitor:
+    """Per-step diagnostics of a run (optional hook of a problem).
+
+    ``memory`` is a dict of JSON-serialisable scalars, saved with each frame
+    so that a resumed run continues exactly.
+    """
+
+    memory: dict
+
+    def after_step(self, t: float, q: np.ndarray, aux: np.ndarray) -> bool:
+        """Update after an accepted step at time t; return True to stop the run."""
+        return False
+
+    def summary(self) -> dict[str, float]:
+        """Scalars for the run summary."""
+        return {}
+
+
+@dataclass(frozen=True)
+class Problem:
+    """Base class of every problem.
+
+    Subclass as a frozen dataclass whose fields are :func:`parameter` s.
+    Mandatory hooks: :meth:`domain` and :meth:`initial_state`.
+    Optional hooks (with defaults): :meth:`solver_parameters`,
+    :meth:`boundaries` (extrapolation both sides), :meth:`sources` (none),
+    :meth:`exact_solution` (None), :meth:`frame_diagnostics`,
+    :meth:`make_monitor`, :meth:`summary`, :meth:`active_component`.
+
+    Class attributes: ``defaults`` (run-setting defaults such as ``solver``,
+    ``nx``, ``t_final``, ``dt_max``), ``title``, ``references``.
+    """
+
+    name: ClassVar[str] = "unnamed"
+    title: ClassVar[str] = ""
+    references: ClassVar[str] = ""
+    defaults: ClassVar[dict[str, Any]] = {}
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value = coerce_value(f.name, getattr(self, f.name), _field_type(type(self), f))
+            object.__setattr__(self, f.name, value)
+            self._check_range(f, value)
+        self.validate()
+
+    @staticmethod
+    def _check_range(f: dataclasses.Field, value: Any) -> None:
+        meta = f.metadata
+        lo, hi, choices = meta.get("minimum"), meta.get("maximum"), meta.get("choices")
+        if choices is not None and value not in choices:
+            raise ClawlikeInputError(
+                f"{f.name} must be one of {', '.join(map(str, choices))}, got {value!r}"
+                f"{suggest(value, map(str, choices))}")
+        if lo is not None:
+            bad = value <= lo if meta.get("exclusive_minimum") else value < lo
+            if bad:
+                op = ">" if meta.get("exclusive_minimum") else ">="
+                raise ClawlikeInputError(f"{f.name} must be {op} {lo}, got {value}")
+        if hi is not None and value > hi:
+            raise ClawlikeInputError(f"{f.name} must be <= {hi}, got {value}")
+
+    def validate(self) -> None:
+        """Cross-parameter checks; raise ClawlikeInputError. Override as needed."""
+
+    # -- construction from user input ---------------------------------------------------
+    @classmethod
+    def parameter_names(cls) -> list[str]:
+        return [f.name for f in dataclasses.fields(cls)]
+
+    @classmethod
+    def from_mapping(cls, values: Mapping[str, Any]) -> Problem:
+        """Build from a mapping of parameter names to values (strings allowed).
+
+        Unknown names are errors that suggest the closest parameter.
+        """
+        known = cls.parameter_names()
+        for key in values:
+            if key not in known:
+                raise ClawlikeInputError(
+                    f"unknown parameter {key!r} for problem {cls.name!r}{suggest(key, known)}; "
+                    f"known: {', '.join(known)}")
+        return cls(**dict(values))
+
+    @classmethod
+    def describe_parameters(cls) -> list[dict[str, Any]]:
+        """Name, default, units, help and range of each parameter."""
+        rows = []
+        for f in dataclasses.fields(cls):
+            rows.append({"name": f.name, "default": f.default, "units": f.metadata.get("units", ""),
+                         "help": f.metadata.get("help", ""),
+                         "minimum": f.metadata.get("minimum"),
+                         "maximum": f.metadata.get("maximum"),
+                         "choices": f.metadata.get("choices")})
+        return rows
+
+    def parameters(self) -> dict[str, Any]:
+        """The parameter values as a plain dict."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    # -- hooks ---------------------------------------------------------------------------
+    def domain(self) -> tuple[float, float]:
+        """Lower and upper ends of the domain [m]."""
+        raise NotImplementedError
+
+    def grid(self, nx: int | None = None, dx: float | None = None) -> Grid:
+        """The grid for ``nx`` cells or spacing ``dx`` (default ``defaults["nx"]``)."""
+        lower, upper = self.domain()
+        if nx is not None and dx is not None:
+            raise ClawlikeInputError("give nx or dx, not both")
+        if dx is not None:
+            return Grid.from_spacing(lower, upper, dx)
+        return Grid(lower, upper, nx if nx is not None else int(self.defaults.get("nx", 100)))
+
+    def initial_state(self, grid: Grid) -> tuple[np.ndarray, np.ndarray]:
+        """Initial q, shape (num_eqn, num_cells), and aux, shape (num_aux, num_cells)."""
+        raise NotImplementedError
+
+    def solver_parameters(self) -> dict[str, Any]:
+        """Keyword arguments for the Riemann solver's constructor (e.g. ``{"g": 9.81}``)."""
+        return {}
+
+    def boundaries(self) -> tuple[Boundary, Boundary]:
+        """Lower and upper boundary conditions."""
+        return Extrapolation(), Extrapolation()
+
+    def sources(self, settings: Any) -> list:
+        """Source terms of this scene (only those it needs)."""
+        return []
+
+    def exact_solution(self, x: np.ndarray, t: float) -> np.ndarray | None:
+        """Exact q at cell centres ``x`` and time ``t``, or None if unknown."""
+        return None
+
+    def cell_average_exact(self, grid: Grid, t: float, points: int = 8) -> np.ndarray | None:
+        """Exact cell averages by Gauss-Legendre quadrature of :meth:`exact_solution`."""
+        nodes, weights = np.polynomial.legendre.leggauss(points)
+        xs = grid.centers[:, None] + 0.5 * grid.dx * nodes[None, :]
+        values = self.exact_solution(xs.ravel(), t)
+        if values is None:
+            return None
+        values = np.asarray(values).reshape(values.shape[0], grid.num_cells, points)
+        return 0.5 * (values * weights).sum(axis=-1)
+
+    def active_component(self) -> tuple[int, float] | None:
+        """``(component, threshold)``: cells with q[component] <= threshold hold no
+        material, and regions of such cells far from material are not updated.
+        None (the default) updates every cell."""
+        return None
+
+    def frame_diagnostics(self, grid: Grid, q: np.ndarray, aux: np.ndarray,
+                          ) -> dict[str, tuple[float, str, str]]:
+        """Per-frame scalars: ``{name: (value, units, long_name)}``."""
+        return {}
+
+    def make_monitor(self, grid: Grid) -> Monitor | None:
+        """Per-step monitor (diagnostics and stop condition), or None."""
+        return None
+
+    def summary(self, result: Any) -> dict[str, Any]:
+        """Extra scalars for the run summary."""
+        return {}

@@ -1,0 +1,143 @@
+"""Run settings: the numerical choices of one run, validated at construction."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from clawlike.errors import ClawlikeInputError, suggest
+from clawlike.limiters import limiter_id
+from clawlike.problem import coerce_value
+from clawlike.source_base import INTEGRATORS, SPLITTINGS, check_integrator
+
+__all__ = ["RunSettings", "SETTING_HELP"]
+
+SETTING_HELP = {
+    "solver": "Riemann solver name (see `clawlike list --solvers`); empty = problem default",
+    "order": "1 (Godunov) or 2 (with limited second-order correction)",
+    "limiter": "wave limiter: none (Lax-Wendroff), minmod, superbee, vanleer, mc",
+    "cfl": "desired Courant number for the adaptive time step",
+    "cfl_max": "a step whose Courant number exceeds this is rejected and retaken",
+    "dt_max": "largest time step [s]",
+    "dt_initial": "first time step [s]; 0 = from the initial wave speeds",
+    "splitting": "source splitting: godunov or strang",
+    "integrator": "source integrator: exact, euler, rk2 or trbdf2",
+    "t_final": "end time [s] (granular problems may stop earlier, when all is static)",
+    "frames": "number of evenly spaced output intervals (frames + 1 output times)",
+    "output_times": "explicit output times [s] (overrides frames)",
+    "nx": "number of cells; 0 = problem default",
+    "dx": "cell width [m]; 0 = use nx",
+    "kernel": "compiled (Numba) or numpy (plain NumPy reference path)",
+    "max_steps": "stop with an error after this many steps",
+}
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """Numerical settings of a run (all settable with ``--set key=value``).
+
+    Examples
+    --------
+    >>> RunSettings(cfl=0.8).cfl
+    0.8
+    >>> RunSettings(cfl=1.2)
+    Traceback (most recent call last):
+    ...
+    clawlike.errors.ClawlikeInputError: cfl must be in (0, cfl_max=1.0), got 1.2
+    """
+
+    solver: str = ""
+    order: int = 2
+    limiter: str = "mc"
+    cfl: float = 0.9
+    cfl_max: float = 1.0
+    dt_max: float = math.inf
+    dt_initial: float = 0.0
+    splitting: str = "godunov"
+    integrator: str = "exact"
+    t_final: float = 1.0
+    frames: int = 10
+    output_times: tuple[float, ...] = ()
+    nx: int = 0
+    dx: float = 0.0
+    kernel: str = "compiled"
+    max_steps: int = 10_000_000
+
+    def __post_init__(self) -> None:
+        types = {f.name: f.type for f in dataclasses.fields(self)}
+        for name, kind in types.items():
+            value = getattr(self, name)
+            if name == "output_times":
+                value = _parse_times(value)
+            elif name == "dt_max" and isinstance(value, str) and value.strip() == "inf":
+                value = math.inf
+            elif name == "dt_max":
+                value = float(coerce_value(name, value, float)) if value != math.inf else value
+            else:
+                value = coerce_value(name, value, {"str": str, "int": int, "float": float}[kind])
+            object.__setattr__(self, name, value)
+        self._check()
+
+    def _check(self) -> None:
+        if self.order not in (1, 2):
+            raise ClawlikeInputError(f"order must be 1 or 2, got {self.order}")
+        limiter_id(self.limiter)
+        if not 0.0 < self.cfl_max <= 1.0:
+            raise ClawlikeInputError(f"cfl_max must be in (0, 1], got {self.cfl_max}")
+        if not 0.0 < self.cfl < self.cfl_max:
+            raise ClawlikeInputError(
+                f"cfl must be in (0, cfl_max={self.cfl_max}), got {self.cfl}")
+        if not self.dt_max > 0:
+            raise ClawlikeInputError(f"dt_max must be positive, got {self.dt_max}")
+        if self.dt_initial < 0:
+            raise ClawlikeInputError(f"dt_initial must be >= 0, got {self.dt_initial}")
+        if self.splitting not in SPLITTINGS:
+            raise ClawlikeInputError(f"unknown splitting {self.splitting!r}"
+                                     f"{suggest(self.splitting, SPLITTINGS)}; known: "
+                                     f"{', '.join(SPLITTINGS)}")
+        check_integrator(self.integrator)
+        if not self.t_final > 0:
+            raise ClawlikeInputError(f"t_final must be positive, got {self.t_final}")
+        if self.frames < 1:
+            raise ClawlikeInputError(f"frames must be at least 1, got {self.frames}")
+        if self.nx < 0:
+            raise ClawlikeInputError(f"nx must be at least 1, got {self.nx}")
+        if self.dx < 0:
+            raise ClawlikeInputError(f"dx must be positive, got {self.dx}")
+        if self.nx and self.dx:
+            raise ClawlikeInputError("give nx or dx, not both")
+        if self.kernel not in ("compiled", "numpy"):
+            raise ClawlikeInputError(f"kernel must be compiled or numpy, got {self.kernel!r}")
+        if self.max_steps < 1:
+            raise ClawlikeInputError(f"max_steps must be at least 1, got {self.max_steps}")
+        times = self.output_times
+        if times and (any(b <= a for a, b in zip(times, times[1:])) or times[0] < 0):
+            raise ClawlikeInputError("output_times must be increasing and >= 0")
+
+    @classmethod
+    def names(cls) -> list[str]:
+        return [f.name for f in dataclasses.fields(cls)]
+
+    def as_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+    def output_schedule(self) -> list[float]:
+        """Output times, always starting at 0 and ending at the last one requested."""
+        if self.output_times:
+            times = [t for t in self.output_times if t > 0]
+            return [0.0, *times]
+        return [self.t_final * k / self.frames for k in range(self.frames + 1)]
+
+
+def _parse_times(value: Any) -> tuple[float, ...]:
+    if isinstance(value, str):
+        value = [v for v in value.replace(" ", "").strip("[]").split(",") if v]
+    try:
+        times = tuple(float(v) for v in value)
+    except (TypeError, ValueError):
+        raise ClawlikeInputError(f"output_times must be a list of numbers, got {value!r}") from None
+    if any(not math.isfinite(t) for t in times):
+        raise ClawlikeInputError("output_times must be finite")
+    return times

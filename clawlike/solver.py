@@ -1,0 +1,405 @@
+"""The time loop: adaptive CFL stepping, fractional-step sources, frames.
+
+:class:`Simulation` owns the arrays of one run. Its step is a template method
+with few hooks (the Riemann solver, the boundaries, the sources, the
+problem's monitor)::
+
+    step(Δt):
+      1. (strang) sources over Δt/2
+      2. fill ghost cells, solve the Riemann problems at every interface of the
+         active window, and check the Courant number: above ``cfl_max`` the
+         step is rejected and retaken with Δt·cfl/ν
+      3. wave-propagation update (first order, plus the limited correction)
+      4. sources over Δt (godunov) or Δt/2 (strang)
+      5. monitor (diagnostics, stop condition), move the active window
+
+The next Δt is ``cfl·Δx/max|s|`` from the last accepted step's speeds, capped
+by ``dt_max`` and cut to land exactly on the next output time.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import time as _time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from clawlike.boundaries import fill_ghosts
+from clawlike.errors import ClawlikeInputError, NonFiniteStateError
+from clawlike.grid import Grid
+from clawlike.limiters import limiter_id
+from clawlike.problem import Problem
+from clawlike.registry import riemann_solvers
+from clawlike.riemann_base import RiemannSolver
+from clawlike.settings import RunSettings
+from clawlike.source_base import SourceContext, advance_source
+from clawlike.wavestep import NUM_GHOST, max_cfl, update_compiled, update_numpy
+
+__all__ = ["Simulation", "RunResult", "build_riemann_solver"]
+
+#: Cells kept in the active window beyond the last cell holding material.
+WINDOW_MARGIN = 2
+
+
+def build_riemann_solver(problem: Problem, name: str) -> RiemannSolver:
+    """Instantiate the named Riemann solver with the problem's physical parameters."""
+    cls = riemann_solvers.get(name)
+    params = problem.solver_parameters()
+    fields = getattr(cls, "__dataclass_fields__", {})
+    accepted = {k: v for k, v in params.items() if k in fields}
+    return cls(**accepted)
+
+
+@dataclass
+class RunResult:
+    """Everything a finished (or stopped) run produced, in memory.
+
+    Attributes
+    ----------
+    problem : Problem
+    settings : RunSettings
+    grid : Grid
+    times : ndarray, shape (num_frames,)  [s]
+    frames_q : ndarray, shape (num_frames, num_eqn, num_cells)
+    frames_aux : ndarray, shape (num_frames, num_aux, num_cells)
+    diagnostics : dict of name -> (ndarray (num_frames,), units, long_name)
+    summary : dict of scalars (JSON-serialisable)
+    components, aux_components : tuple of str
+    """
+
+    problem: Problem
+    settings: RunSettings
+    grid: Grid
+    times: np.ndarray
+    frames_q: np.ndarray
+    frames_aux: np.ndarray
+    diagnostics: dict
+    summary: dict
+    components: tuple[str, ...]
+    aux_components: tuple[str, ...]
+    solver_name: str = ""
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def q(self) -> np.ndarray:
+        """Final state, shape (num_eqn, num_cells)."""
+        return self.frames_q[-1]
+
+    @property
+    def aux(self) -> np.ndarray:
+        """Final auxiliary fields, shape (num_aux, num_cells)."""
+        return self.frames_aux[-1]
+
+    @property
+    def t(self) -> float:
+        return float(self.times[-1])
+
+    def to_dataset(self):
+        """This result as an :class:`xarray.Dataset` (the same as the file would give)."""
+        from clawlike.output import result_to_dataset
+
+        return result_to_dataset(self)
+
+
+class Simulation:
+    """One run of a problem with given settings.
+
+    Parameters
+    ----------
+    problem : Problem
+    settings : RunSettings
+    riemann_solver : RiemannSolver, optional
+        Overrides the solver named in ``settings.solver``.
+    """
+
+    def __init__(self, problem: Problem, settings: RunSettings,
+                 riemann_solver: RiemannSolver | None = None):
+        self.problem = problem
+        self.settings = settings
+        self.grid = problem.grid(settings.nx or None, settings.dx or None)
+        name = settings.solver or problem.defaults.get("solver", "")
+        if riemann_solver is None and not name:
+            raise ClawlikeInputError(f"problem {problem.name!r} names no default solver; "
+                                     "give --solver")
+        self.rp = riemann_solver if riemann_solver is not None else build_riemann_solver(
+            problem, name)
+        self.solver_name = getattr(self.rp, "name", name)
+        q0, aux0 = problem.initial_state(self.grid)
+        self._allocate(np.asarray(q0, dtype=float), np.asarray(aux0, dtype=float))
+        self.lower_bc, self.upper_bc = problem.boundaries()
+        self.sources = list(problem.sources(settings))
+        self.memory = [src.initial_memory() for src in self.sources]
+        self.budget = {"added": 0.0}
+        self.monitor = problem.make_monitor(self.grid)
+        self.active = problem.active_component()
+        self.t = 0.0
+        self.steps = 0
+        self.rejected = 0
+        self.dt_next = settings.dt_initial or 0.0
+        self.frame_index = 0
+        self.window = (0, self.grid.num_cells)
+        self._update_window(full=True)
+        self._limiter = limiter_id(settings.limiter)
+        kernel = self.rp.kernel() if settings.kernel == "compiled" else None
+        self._kernel, self._params = kernel if kernel is not None else (None, None)
+
+    # -- set-up ----------------------------------------------------------------------------
+    def _allocate(self, q0: np.ndarray, aux0: np.ndarray) -> None:
+        n, g = self.grid.num_cells, NUM_GHOST
+        rp = self.rp
+        if q0.shape != (rp.num_eqn, n):
+            raise ClawlikeInputError(f"initial q has shape {q0.shape}, the solver "
+                                     f"{self.solver_name!r} needs {(rp.num_eqn, n)}")
+        if aux0.ndim != 2 or aux0.shape[1] != n or aux0.shape[0] < rp.num_aux:
+            raise ClawlikeInputError(f"initial aux has shape {aux0.shape}; solver "
+                                     f"{self.solver_name!r} needs {rp.num_aux} aux fields")
+        self.qbc = np.zeros((rp.num_eqn, n + 2 * g))
+        self.auxbc = np.zeros((aux0.shape[0], n + 2 * g))
+        self.qbc[:, g:-g] = q0
+        self.auxbc[:, g:-g] = aux0
+        m = n + 2 * g
+        self._waves = np.zeros((rp.num_eqn, rp.num_waves, m - 1))
+        self._speeds = np.zeros((rp.num_waves, m - 1))
+        self._amdq = np.zeros((rp.num_eqn, m - 1))
+        self._apdq = np.zeros((rp.num_eqn, m - 1))
+
+    @property
+    def q(self) -> np.ndarray:
+        """Interior state (a view), shape (num_eqn, num_cells)."""
+        return self.qbc[:, NUM_GHOST:-NUM_GHOST]
+
+    @property
+    def aux(self) -> np.ndarray:
+        """Interior auxiliary fields (a view), shape (num_aux, num_cells)."""
+        return self.auxbc[:, NUM_GHOST:-NUM_GHOST]
+
+    # -- the active window -------------------------------------------------------------------
+    def _update_window(self, full: bool = False) -> None:
+        """Shrink or grow the window of cells that hold material (plus a margin)."""
+        n = self.grid.num_cells
+        if self.active is None:
+            self.window = (0, n)
+            return
+        component, threshold = self.active
+        lo, hi = (0, n) if full else (max(0, self.window[0] - 1), min(n, self.window[1] + 1))
+        wet = np.flatnonzero(self.q[component, lo:hi] > threshold)
+        if wet.size == 0:
+            new = (lo, lo)
+        else:
+            new = (max(0, lo + int(wet[0]) - WINDOW_MARGIN),
+                   min(n, lo + int(wet[-1]) + 1 + WINDOW_MARGIN))
+        for src, memory in zip(self.sources, self.memory, strict=True):
+            forced = getattr(src, "forced_cells", None)
+            cells = forced(self.grid, self.t, memory) if forced else None
+            if cells is not None and cells[1] > cells[0]:
+                new = (min(new[0], cells[0]), max(new[1], cells[1])) if new[1] > new[0] else cells
+        self.window = new
+
+    # -- one step ------------------------------------------------------------------------------
+    def _riemann(self, dt: float) -> float:
+        """Fill ghosts and solve at every interface of the window; return the Courant number."""
+        fill_ghosts(self.qbc, self.auxbc, self.lower_bc, self.upper_bc, NUM_GHOST, self.t)
+        lo, hi = self.window
+        m = hi - lo + 2 * NUM_GHOST
+        qw = self.qbc[:, lo : lo + m]
+        aw = self.auxbc[: self.rp.num_aux, lo : lo + m]
+        if self._kernel is not None:
+            waves, speeds = self._waves[:, :, : m - 1], self._speeds[:, : m - 1]
+            amdq, apdq = self._amdq[:, : m - 1], self._apdq[:, : m - 1]
+            self._kernel(qw[:, :-1], qw[:, 1:], aw[:, :-1], aw[:, 1:], self._params,
+                         waves, speeds, amdq, apdq)
+        else:
+            waves, speeds, amdq, apdq = self.rp.solve(qw[:, :-1], qw[:, 1:], aw[:, :-1], aw[:, 1:])
+        self._last = (qw, waves, speeds, amdq, apdq)
+        return max_cfl(speeds, dt / self.grid.dx)
+
+    def _hyperbolic_update(self, dt: float) -> None:
+        qw, waves, speeds, amdq, apdq = self._last
+        dtdx = dt / self.grid.dx
+        second = self.settings.order == 2
+        if self._kernel is not None:
+            update_compiled(qw, waves, speeds, amdq, apdq, dtdx, second, self._limiter,
+                            self.rp.fwave)
+        else:
+            update_numpy(qw, waves, speeds, amdq, apdq, dtdx, second, self.settings.limiter,
+                         self.rp.fwave)
+
+    def _sources(self, t: float, dt: float, reverse: bool = False) -> None:
+        if not self.sources:
+            return
+        lo, hi = self.window
+        order = range(len(self.sources) - 1, -1, -1) if reverse else range(len(self.sources))
+        for k in order:
+            src, memory = self.sources[k], self.memory[k]
+            if src.is_idle(t, memory):
+                continue
+            ctx = SourceContext(self.q, self.aux, self.grid.centers, self.grid.dx,
+                                slice(lo, hi), memory, self.budget)
+            advance_source(src, ctx, t, dt, self.settings.integrator)
+
+    def _nonfinite(self, where: str) -> NonFiniteStateError:
+        bad = np.flatnonzero(~np.all(np.isfinite(self.q), axis=0))
+        cell = int(bad[0]) if bad.size else -1
+        values = ", ".join(f"{c}={self.q[k, cell]:.6g}"
+                           for k, c in enumerate(self.rp.components)) if bad.size else "?"
+        x = self.grid.centers[cell] if bad.size else float("nan")
+        return NonFiniteStateError(f"non-finite state {where} at t={self.t:.9g} s, cell {cell} "
+                                   f"(x={x:.6g} m): {values}")
+
+    def step(self, dt: float) -> float:
+        """Take one accepted step of at most ``dt``; return the Δt actually taken."""
+        cfl_max, cfl = self.settings.cfl_max, self.settings.cfl
+        strang = self.settings.splitting == "strang" and bool(self.sources)
+        while True:
+            if strang:
+                saved = (self.qbc.copy(), self.auxbc.copy(), copy.deepcopy(self.memory),
+                         dict(self.budget))
+                self._sources(self.t, 0.5 * dt)
+            nu = self._riemann(dt)
+            if not math.isfinite(nu):
+                raise self._nonfinite("in the Riemann solve")
+            if nu <= cfl_max:
+                break
+            self.rejected += 1
+            if strang:
+                self.qbc[...], self.auxbc[...], self.memory, self.budget = saved
+            dt = dt * cfl / nu
+        self._hyperbolic_update(dt)
+        if strang:
+            self._sources(self.t + 0.5 * dt, 0.5 * dt, reverse=True)
+        else:
+            self._sources(self.t, dt)
+        self.t += dt
+        self.steps += 1
+        smax_dt = nu / dt if dt > 0 else 0.0  # = max|s|/dx
+        self.dt_next = cfl / smax_dt if smax_dt > 0 else self.settings.dt_max
+        self._update_window()
+        return dt
+
+    def _initial_dt(self) -> float:
+        nu = self._riemann(1.0)  # Courant number for Δt = 1 s is max|s|/dx
+        if not math.isfinite(nu):
+            raise self._nonfinite("in the initial state")
+        return self.settings.cfl / nu if nu > 0 else self.settings.dt_max
+
+    # -- checkpoints -------------------------------------------------------------------------
+    def checkpoint(self) -> dict[str, Any]:
+        """The complete state needed to continue this run exactly."""
+        return {"t": self.t, "q": self.q.copy(), "aux": self.aux.copy(),
+                "dt_next": self.dt_next, "steps": self.steps, "rejected": self.rejected,
+                "frame_index": self.frame_index, "window": list(self.window),
+                "memory": copy.deepcopy(self.memory), "budget": dict(self.budget),
+                "monitor": copy.deepcopy(getattr(self.monitor, "memory", {}))}
+
+    def restore(self, state: dict[str, Any]) -> None:
+        """Continue from a :meth:`checkpoint` (for example one read from a file)."""
+        self.t = float(state["t"])
+        self.q[...] = state["q"]
+        self.aux[...] = state["aux"]
+        self.dt_next = float(state["dt_next"])
+        self.steps, self.rejected = int(state["steps"]), int(state["rejected"])
+        self.frame_index = int(state["frame_index"])
+        self.window = tuple(int(v) for v in state["window"])
+        self.memory = copy.deepcopy(state["memory"])
+        self.budget = dict(state["budget"])
+        if self.monitor is not None:
+            self.monitor.memory = copy.deepcopy(state["monitor"])
+
+    # -- the loop ------------------------------------------------------------------------------
+    def frame_diagnostics(self) -> dict[str, tuple[float, str, str]]:
+        diag = {"mass": (float(self.q[0].sum() * self.grid.dx),
+                         "m2" if self.rp.components[0] == "h" else "1",
+                         f"integral of {self.rp.components[0]} over the domain")}
+        diag.update(self.problem.frame_diagnostics(self.grid, self.q, self.aux))
+        return diag
+
+    def run(self, on_frame: Callable[[Simulation], None] | None = None,
+            progress: bool = False) -> RunResult:
+        """Advance to the last output time (or until the problem's monitor stops it).
+
+        Parameters
+        ----------
+        on_frame : callable, optional
+            Called as ``on_frame(self)`` after each frame is recorded (the
+            writer uses it to flush each frame to disk).
+        progress : bool
+            Show a progress bar on stderr for runs longer than about a second.
+        """
+        schedule = self.settings.output_schedule()
+        times, frames_q, frames_aux, diags = [], [], [], []
+        wall0 = _time.perf_counter()
+        if self.dt_next <= 0:
+            self.dt_next = self._initial_dt()
+        bar = _progress_bar(schedule[-1], self.t, progress)
+        stopped = False
+
+        def record() -> None:
+            times.append(self.t)
+            frames_q.append(self.q.copy())
+            frames_aux.append(self.aux.copy())
+            diags.append(self.frame_diagnostics())
+            self.frame_index += 1
+            if on_frame is not None:
+                on_frame(self)
+
+        if self.frame_index == 0:
+            record()
+        try:
+            while self.frame_index < len(schedule) and not stopped:
+                target = schedule[self.frame_index]
+                while self.t < target and not stopped:
+                    if self.steps >= self.settings.max_steps:
+                        raise NonFiniteStateError(
+                            f"max_steps={self.settings.max_steps} reached at t={self.t:.6g} s")
+                    remaining = target - self.t
+                    dt = min(self.dt_next, self.settings.dt_max, remaining)
+                    if remaining - dt < 1e-12 * max(1.0, target):
+                        dt = remaining
+                    taken = self.step(dt)
+                    if taken == remaining:
+                        self.t = target  # land exactly on the output time
+                    if self.monitor is not None:
+                        stopped = self.monitor.after_step(self.t, self.q, self.aux)
+                    if bar is not None:
+                        bar.update(self.t - bar.n)
+                record()
+        finally:
+            if bar is not None:
+                bar.close()
+        wall = _time.perf_counter() - wall0
+        return self._result(times, frames_q, frames_aux, diags, wall)
+
+    def _result(self, times, frames_q, frames_aux, diags, wall) -> RunResult:
+        names = list(diags[0]) if diags else []
+        diagnostics = {name: (np.array([d[name][0] for d in diags]), diags[0][name][1],
+                              diags[0][name][2]) for name in names}
+        summary = {"problem": self.problem.name, "solver": self.solver_name,
+                   "t_final_s": float(self.t), "wall_time_s": wall, "steps": self.steps,
+                   "rejected_steps": self.rejected, "cells": self.grid.num_cells,
+                   "dx_m": self.grid.dx}
+        summary["ns_per_cell_step"] = (1e9 * wall / (self.steps * self.grid.num_cells)
+                                       if self.steps else float("nan"))
+        if self.monitor is not None:
+            summary.update(self.monitor.summary())
+        result = RunResult(self.problem, self.settings, self.grid, np.array(times),
+                           np.array(frames_q), np.array(frames_aux), diagnostics, summary,
+                           tuple(self.rp.components),
+                           tuple(getattr(self.rp, "aux_components", ())) or
+                           tuple(f"aux{k}" for k in range(self.auxbc.shape[0])),
+                           self.solver_name, {"budget": dict(self.budget)})
+        summary.update(self.problem.summary(result))
+        return result
+
+
+def _progress_bar(total: float, start: float, enabled: bool):
+    if not enabled:
+        return None
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, initial=start, unit="s(sim)", delay=1.0, leave=False,
+               bar_format="{l_bar}{bar}| t={n:.4g}/{total:.4g} s [{elapsed}<{remaining}]")
+    return bar

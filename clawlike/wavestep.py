@@ -1,0 +1,129 @@
+"""The wave-propagation update (LeVeque 2002, eqs. 6.59-6.61 and 15.8).
+
+Given the waves, speeds and fluctuations at every interface of a window of
+``m`` cells (ghost cells included), cell ``i`` is updated by
+
+    Q_i ← Q_i − (Δt/Δx) (A⁺ΔQ_{i−1/2} + A⁻ΔQ_{i+1/2})
+              − (Δt/Δx) (F̃_{i+1/2} − F̃_{i−1/2})
+
+with the high-resolution correction flux
+
+    F̃_{i−1/2} = ½ Σ_p |s_p| (1 − (Δt/Δx)|s_p|) W̃_p          (waves)
+    F̃_{i−1/2} = ½ Σ_p sgn(s_p) (1 − (Δt/Δx)|s_p|) Z̃_p       (f-waves)
+
+where W̃_p = φ(θ_p) W_p is the limited wave. Indices in a window::
+
+     cell j:    0     1     2    ...    m-3   m-2   m-1
+              |-----|-----|-----|     |-----|-----|-----|
+    interface:      0     1     2     m-3   m-2
+                       updated cells: 2 .. m-3  (two ghosts each side)
+
+Two implementations of the same scheme: :func:`update_compiled` (Numba, the
+default) and :func:`update_numpy` (plain NumPy, the reference and the
+benchmark baseline).
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from clawlike.limiters import limiter_function, phi_scalar
+
+__all__ = ["update_compiled", "update_numpy", "max_cfl"]
+
+NUM_GHOST = 2
+
+
+@numba.njit(cache=True)
+def max_cfl(speeds: np.ndarray, dtdx: float) -> float:
+    """Largest Courant number (Δt/Δx) max|s| over the given speeds."""
+    smax = 0.0
+    for p in range(speeds.shape[0]):
+        for j in range(speeds.shape[1]):
+            s = abs(speeds[p, j])
+            if s > smax:
+                smax = s
+    return smax * dtdx
+
+
+@numba.njit(cache=True)
+def update_compiled(q, waves, speeds, amdq, apdq, dtdx, second_order, limiter, fwave):
+    """Apply the wave-propagation update to the window ``q`` in place (Numba).
+
+    Parameters
+    ----------
+    q : ndarray, shape (num_eqn, m)
+        Window of the ghosted state; cells 2 .. m-3 are updated.
+    waves : ndarray, shape (num_eqn, num_waves, m-1)
+    speeds : ndarray, shape (num_waves, m-1)
+    amdq, apdq : ndarray, shape (num_eqn, m-1)
+        Outputs of the Riemann solver for the m-1 interfaces of the window.
+    dtdx : float
+        Δt/Δx [s/m].
+    second_order : bool
+        Add the limited correction flux.
+    limiter : int
+        Limiter id (:data:`clawlike.limiters.LIMITERS`).
+    fwave : bool
+        The waves are f-waves.
+    """
+    num_eqn, m = q.shape
+    num_waves = speeds.shape[0]
+    first, last = NUM_GHOST, m - NUM_GHOST  # updated cells: first .. last-1
+    if second_order:
+        correction = np.zeros((num_eqn, m - 1))
+        for j in range(first - 1, last):  # interfaces touching updated cells
+            for p in range(num_waves):
+                s = speeds[p, j]
+                wnorm2 = 0.0
+                for k in range(num_eqn):
+                    wnorm2 += waves[k, p, j] * waves[k, p, j]
+                if wnorm2 == 0.0:
+                    continue
+                upwind = j - 1 if s > 0.0 else j + 1
+                dot = 0.0
+                for k in range(num_eqn):
+                    dot += waves[k, p, upwind] * waves[k, p, j]
+                phi = phi_scalar(dot / wnorm2, limiter)
+                factor = 1.0 - dtdx * abs(s)
+                if fwave:
+                    factor *= 0.5 * phi * (1.0 if s > 0.0 else (-1.0 if s < 0.0 else 0.0))
+                else:
+                    factor *= 0.5 * phi * abs(s)
+                for k in range(num_eqn):
+                    correction[k, j] += factor * waves[k, p, j]
+        for i in range(first, last):
+            for k in range(num_eqn):
+                q[k, i] -= dtdx * (
+                    apdq[k, i - 1] + amdq[k, i] + correction[k, i] - correction[k, i - 1]
+                )
+    else:
+        for i in range(first, last):
+            for k in range(num_eqn):
+                q[k, i] -= dtdx * (apdq[k, i - 1] + amdq[k, i])
+
+
+def update_numpy(q, waves, speeds, amdq, apdq, dtdx, second_order, limiter_name, fwave):
+    """The same update as :func:`update_compiled` in vectorised NumPy.
+
+    ``limiter_name`` is a name (``"mc"``), not an id.
+    """
+    inner = slice(NUM_GHOST, q.shape[1] - NUM_GHOST)
+    du = apdq[:, :-1] + amdq[:, 1:]  # cell i uses interfaces i-1 and i
+    if second_order:
+        wnorm2 = np.einsum("kpj,kpj->pj", waves, waves)
+        up_left = np.einsum("kpj,kpj->pj", waves[:, :, :-2], waves[:, :, 1:-1])
+        up_right = np.einsum("kpj,kpj->pj", waves[:, :, 2:], waves[:, :, 1:-1])
+        s = speeds[:, 1:-1]
+        dot = np.where(s > 0.0, up_left, up_right)
+        w2 = wnorm2[:, 1:-1]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            theta = np.where(w2 > 0.0, dot / np.where(w2 > 0.0, w2, 1.0), 0.0)
+        phi = np.where(w2 > 0.0, limiter_function(limiter_name)(theta), 0.0)
+        weight = np.sign(s) if fwave else np.abs(s)
+        factor = 0.5 * phi * weight * (1.0 - dtdx * np.abs(s))
+        correction = np.zeros_like(amdq)
+        correction[:, 1:-1] = np.einsum("pj,kpj->kj", factor, waves[:, :, 1:-1])
+        du = du + correction[:, 1:] - correction[:, :-1]
+    q[:, inner] -= dtdx * du[:, NUM_GHOST - 1 : du.shape[1] - NUM_GHOST + 1]

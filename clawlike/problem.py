@@ -30,8 +30,8 @@ A new problem in a dozen lines (this example is run by the test suite):
 ...     def boundaries(self):
 ...         return Periodic(), Periodic()
 >>> result = run("square-wave-doc", order=1)
->>> round(float(result.q[0].sum() * result.grid.dx), 12)   # mass is conserved
-0.5
+>>> bool(np.isclose(result.q.sum(), result.frames_q[0].sum(), rtol=1e-13))  # conserved
+True
 """
 
 from __future__ import annotations

@@ -102,7 +102,7 @@ class RiemannSolver:
         return asdict(self)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class ClawpackRiemannAdapter(RiemannSolver):
     """Run a function written in Clawpack's Python convention, unchanged.
 
@@ -110,6 +110,8 @@ class ClawpackRiemannAdapter(RiemannSolver):
     ``rp(q_l, q_r, aux_l, aux_r, problem_data) -> (wave, s, amdq, apdq)`` with
     ``problem_data`` a dict, the same array shapes and the same left/right
     convention as :meth:`RiemannSolver.solve`.
+
+    All parameters are keyword-only.
 
     Parameters
     ----------
@@ -136,7 +138,8 @@ class ClawpackRiemannAdapter(RiemannSolver):
     ...     apdq = u * (q_r - q_l) if u > 0 else np.zeros_like(q_l)
     ...     amdq = u * (q_r - q_l) - apdq
     ...     return wave, s, amdq, apdq
-    >>> rp = ClawpackRiemannAdapter(rp_advection, {"u": 1.0}, 1, 1, ("q",))
+    >>> rp = ClawpackRiemannAdapter(function=rp_advection, problem_data={"u": 1.0},
+    ...                             num_eqn=1, num_waves=1, components=("q",))
     >>> rp.solve(np.zeros((1, 2)), np.ones((1, 2)), np.zeros((0, 2)), np.zeros((0, 2)))[3]
     array([[1., 1.]])
     """

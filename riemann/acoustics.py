@@ -1,0 +1,160 @@
+"""Linear acoustics in a uniform medium, q = (pressure, velocity).
+
+Interface ``i-1/2`` has left state ``q_l = Q_{i-1}`` and right state
+``q_r = Q_i`` (see :mod:`clawlike.riemann_base`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numba
+import numpy as np
+
+from clawlike.errors import ClawlikeInputError
+from clawlike.registry import register_riemann
+from clawlike.riemann_base import RiemannSolver
+
+__all__ = ["Acoustics"]
+
+#: Component indices in q.
+PRESSURE = 0
+VELOCITY = 1
+#: Wave indices (left-going, right-going).
+LEFT_WAVE = 0
+RIGHT_WAVE = 1
+#: Indices in the kernel's params array.
+PARAM_RHO = 0
+PARAM_BULK = 1
+
+
+def _positive(name: str, value) -> float:
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise ClawlikeInputError(f"{name} must be a number, got {value!r}") from None
+    if not (math.isfinite(number) and number > 0.0):
+        raise ClawlikeInputError(f"{name} must be finite and > 0, got {value!r}")
+    return number
+
+
+@register_riemann("acoustics")
+@dataclass(frozen=True)
+class Acoustics(RiemannSolver):
+    """Exact Riemann solver for 1D linear acoustics.
+
+    The system is p_t + K u_x = 0, u_t + p_x / ρ = 0 with pressure
+    perturbation p [Pa] and velocity u [m/s].
+
+    Parameters
+    ----------
+    rho : float
+        Density ρ [kg/m³], > 0.
+    bulk : float
+        Bulk modulus K [Pa], > 0.
+
+    Notes
+    -----
+    Sound speed c = sqrt(K/ρ), impedance Z = ρ c. Eigenvectors
+    r_1 = (-Z, 1) with speed -c and r_2 = (Z, 1) with speed +c. With
+    Δp = p_r - p_l and Δu = u_r - u_l (LeVeque 2002, eq. 3.31)::
+
+        α_1 = (-Δp + Z Δu) / (2 Z),    α_2 = (Δp + Z Δu) / (2 Z),
+        W_p = α_p r_p,   A^-ΔQ = -c W_1,   A^+ΔQ = c W_2.
+
+    The flux is f(q) = (K u, p / ρ), and amdq + apdq = f(q_r) - f(q_l).
+
+    References
+    ----------
+    R. J. LeVeque, *Finite Volume Methods for Hyperbolic Problems*,
+    Cambridge University Press (2002), §2.7 and §3.9.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rp = Acoustics(rho=1.0, bulk=4.0)
+    >>> rp.sound_speed, rp.impedance
+    (2.0, 2.0)
+    >>> q_l = np.array([[1.0], [0.0]]); q_r = np.zeros((2, 1))
+    >>> waves, speeds, amdq, apdq = rp.solve(q_l, q_r, np.zeros((0, 1)), np.zeros((0, 1)))
+    >>> speeds.ravel()
+    array([-2.,  2.])
+    """
+
+    num_eqn: ClassVar[int] = 2
+    num_waves: ClassVar[int] = 2
+    components: ClassVar[tuple[str, ...]] = ("pressure", "velocity")
+
+    rho: float = 1.0
+    bulk: float = 1.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "rho", _positive("density rho", self.rho))
+        object.__setattr__(self, "bulk", _positive("bulk modulus", self.bulk))
+
+    @property
+    def sound_speed(self) -> float:
+        """c = sqrt(K / ρ) [m/s]."""
+        return math.sqrt(self.bulk / self.rho)
+
+    @property
+    def impedance(self) -> float:
+        """Z = ρ c [kg/(m² s)]."""
+        return self.rho * self.sound_speed
+
+    def solve(self, q_l, q_r, aux_l, aux_r):
+        """Waves (2, 2, n), speeds (2, n), amdq and apdq (2, n); see the class Notes."""
+        q_l = np.asarray(q_l, dtype=float)
+        q_r = np.asarray(q_r, dtype=float)
+        n = q_l.shape[1]
+        c, z = self.sound_speed, self.impedance
+        dp = q_r[PRESSURE] - q_l[PRESSURE]
+        du = q_r[VELOCITY] - q_l[VELOCITY]
+        alpha_left = (-dp + z * du) / (2.0 * z)
+        alpha_right = (dp + z * du) / (2.0 * z)
+        waves = np.empty((2, 2, n))
+        waves[PRESSURE, LEFT_WAVE] = -z * alpha_left
+        waves[VELOCITY, LEFT_WAVE] = alpha_left
+        waves[PRESSURE, RIGHT_WAVE] = z * alpha_right
+        waves[VELOCITY, RIGHT_WAVE] = alpha_right
+        speeds = np.empty((2, n))
+        speeds[LEFT_WAVE] = -c
+        speeds[RIGHT_WAVE] = c
+        amdq = -c * waves[:, LEFT_WAVE]
+        apdq = c * waves[:, RIGHT_WAVE]
+        return waves, speeds, amdq, apdq
+
+    def flux(self, q, aux):
+        """Physical flux (K u, p / ρ), shape (2, n)."""
+        q = np.asarray(q, dtype=float)
+        return np.stack([self.bulk * q[VELOCITY], q[PRESSURE] / self.rho])
+
+    def kernel(self):
+        """Numba kernel and ``params = [rho, bulk]``."""
+        return _acoustics_kernel, np.array([self.rho, self.bulk], dtype=np.float64)
+
+
+@numba.njit(cache=True)
+def _acoustics_kernel(q_l, q_r, aux_l, aux_r, params, waves, speeds, amdq, apdq):
+    rho = params[PARAM_RHO]
+    c = math.sqrt(params[PARAM_BULK] / rho)
+    z = rho * c
+    for i in range(q_l.shape[1]):
+        dp = q_r[PRESSURE, i] - q_l[PRESSURE, i]
+        du = q_r[VELOCITY, i] - q_l[VELOCITY, i]
+        alpha_left = (-dp + z * du) / (2.0 * z)
+        alpha_right = (dp + z * du) / (2.0 * z)
+        w_left_p = -z * alpha_left
+        w_right_p = z * alpha_right
+        waves[PRESSURE, LEFT_WAVE, i] = w_left_p
+        waves[VELOCITY, LEFT_WAVE, i] = alpha_left
+        waves[PRESSURE, RIGHT_WAVE, i] = w_right_p
+        waves[VELOCITY, RIGHT_WAVE, i] = alpha_right
+        speeds[LEFT_WAVE, i] = -c
+        speeds[RIGHT_WAVE, i] = c
+        amdq[PRESSURE, i] = -c * w_left_p
+        amdq[VELOCITY, i] = -c * alpha_left
+        apdq[PRESSURE, i] = c * w_right_p
+        apdq[VELOCITY, i] = c * alpha_right

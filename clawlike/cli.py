@@ -1,0 +1,259 @@
+"""The ``clawlike`` command line.
+
+User mistakes exit with status 2 and a one-line message (never a traceback);
+a run that goes non-finite exits with status 3 after keeping the frames
+written so far.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import shlex
+import sys
+from collections.abc import Sequence
+from typing import Any
+
+from clawlike import __version__
+from clawlike.errors import ClawlikeInputError, NonFiniteStateError
+
+__all__ = ["main"]
+
+EXIT_USAGE = 2
+EXIT_NONFINITE = 3
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that raises instead of printing usage and exiting."""
+
+    def error(self, message: str):  # noqa: D401
+        raise ClawlikeInputError(message)
+
+
+def _parse_set(items: Sequence[str]) -> dict[str, str]:
+    values = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise ClawlikeInputError(f"--set expects key=value, got {item!r}")
+        values[key.strip()] = value.strip()
+    return values
+
+
+def run_values(args: argparse.Namespace) -> dict[str, Any]:
+    """The namespace of values of a ``run`` command: config file, then flags, then --set."""
+    from clawlike.api import load_config
+
+    values: dict[str, Any] = {}
+    if getattr(args, "config", None):
+        values.update(load_config(args.config))
+        values.pop("problem", None)
+    for flag in ("solver", "order", "limiter", "nx", "dx"):
+        value = getattr(args, flag, None)
+        if value is not None:
+            values[flag] = value
+    values.update(_parse_set(getattr(args, "set", None) or []))
+    return values
+
+
+def _json_default(value: Any) -> Any:
+    if hasattr(value, "item"):
+        return value.item()
+    return str(value)
+
+
+def _clean(summary: dict[str, Any]) -> dict[str, Any]:
+    out = {}
+    for key, value in summary.items():
+        if hasattr(value, "item"):
+            value = value.item()
+        if isinstance(value, float) and not math.isfinite(value):
+            value = None
+        out[key] = value
+    return out
+
+
+def print_summary(summary: dict[str, Any], as_json: bool) -> None:
+    """Print a run summary as one JSON object or as aligned lines."""
+    summary = _clean(summary)
+    if as_json:
+        print(json.dumps(summary, default=_json_default))
+        return
+    width = max(len(k) for k in summary)
+    for key, value in summary.items():
+        text = f"{value:.6g}" if isinstance(value, float) else str(value)
+        print(f"  {key:<{width}}  {text}")
+
+
+# -- subcommands ---------------------------------------------------------------------------
+def cmd_list(args: argparse.Namespace) -> int:
+    from clawlike.registry import problems, riemann_solvers, sources
+
+    registry = riemann_solvers if args.solvers else sources if args.sources else problems
+    for name, cls in registry.items():
+        doc = (cls.__doc__ or "").strip().splitlines()
+        title = getattr(cls, "title", "") or (doc[0] if doc else "")
+        print(f"{name:<22} {title}")
+    return 0
+
+
+def cmd_show(args: argparse.Namespace) -> int:
+    from clawlike.registry import problems
+    from clawlike.settings import SETTING_HELP, RunSettings
+
+    cls = problems.get(args.problem)
+    print(f"{cls.name}: {cls.title or (cls.__doc__ or '').strip().splitlines()[0]}")
+    if cls.references:
+        print(f"references: {cls.references}")
+    print("\nparameters (--set name=value):")
+    for row in cls.describe_parameters():
+        extra = ""
+        if row["choices"]:
+            extra = f" one of {'|'.join(map(str, row['choices']))}"
+        elif row["minimum"] is not None or row["maximum"] is not None:
+            extra = f" range [{row['minimum']}, {row['maximum']}]"
+        units = f" [{row['units']}]" if row["units"] else ""
+        print(f"  {row['name']:<24} = {row['default']!s:<10}{units}  {row['help']}{extra}")
+    defaults = RunSettings(**{k: v for k, v in cls.defaults.items()
+                              if k in RunSettings.names()})
+    print("\nrun settings (--set name=value; problem defaults applied):")
+    for name, value in defaults.as_dict().items():
+        print(f"  {name:<24} = {value!s:<10}  {SETTING_HELP.get(name, '')}")
+    return 0
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from clawlike.api import configure
+
+    if args.from_file:
+        from clawlike.output import configuration_from_file
+
+        problem_name, values = configuration_from_file(args.from_file)
+        if args.problem and args.problem != problem_name:
+            raise ClawlikeInputError(f"{args.from_file} holds a {problem_name!r} run, "
+                                     f"not {args.problem!r}")
+        values.update(run_values(args))
+    else:
+        if not args.problem:
+            raise ClawlikeInputError("run needs a PROBLEM name (or --from FILE)")
+        problem_name, values = args.problem, run_values(args)
+    problem, settings = configure(problem_name, values)
+    from clawlike.solver import Simulation
+
+    sim = Simulation(problem, settings)
+    progress = not args.quiet and not args.json
+    history = "clawlike " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    if args.output:
+        from clawlike.output import run_to_file
+
+        result = run_to_file(sim, args.output, history=history, overwrite=args.overwrite,
+                             resume=args.resume, progress=progress)
+    else:
+        if args.resume:
+            raise ClawlikeInputError("--resume needs -o OUT.nc")
+        result = sim.run(progress=progress)
+    if args.json:
+        print_summary(result.summary, True)
+    elif not args.quiet:
+        where = f" -> {args.output}" if args.output else ""
+        print(f"{problem.name}: t = {result.t:.6g} s after {result.summary['steps']} steps "
+              f"on {result.grid.num_cells} cells{where}")
+        print_summary(result.summary, False)
+    return 0
+
+
+def cmd_info(args: argparse.Namespace) -> int:
+    from clawlike.output import describe_file
+
+    print(describe_file(args.file, as_json=args.json))
+    return 0
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
+    from clawlike.plotting import plot_file
+
+    written = plot_file(args.file, output=args.output, animate=args.animate)
+    for path in written:
+        print(path)
+    return 0
+
+
+def _add_run_flags(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", default=[],
+                   help="problem parameter or run setting (repeatable)")
+    p.add_argument("--config", metavar="SCENE.toml", help="TOML file of parameters/settings")
+    p.add_argument("--solver", help="Riemann solver name")
+    p.add_argument("--order", type=int, choices=(1, 2), help="1 or 2")
+    p.add_argument("--limiter", help="none, minmod, superbee, vanleer, mc")
+    grid = p.add_mutually_exclusive_group()
+    grid.add_argument("--nx", type=int, help="number of cells")
+    grid.add_argument("--dx", type=float, help="cell width [m]")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="clawlike", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"clawlike {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("list", help="list problems (or solvers, sources)")
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--solvers", action="store_true", help="list Riemann solvers")
+    group.add_argument("--sources", action="store_true", help="list source terms")
+    p.set_defaults(func=cmd_list)
+
+    p = sub.add_parser("show", help="parameters and settings of a problem")
+    p.add_argument("problem")
+    p.set_defaults(func=cmd_show)
+
+    p = sub.add_parser("run", help="run a problem")
+    p.add_argument("problem", nargs="?", help="problem name (see `clawlike list`)")
+    _add_run_flags(p)
+    p.add_argument("-o", "--output", metavar="OUT.nc", help="write CF-netCDF output")
+    p.add_argument("--from", dest="from_file", metavar="FILE.nc",
+                   help="re-run the configuration stored in a clawlike file")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing output")
+    p.add_argument("--resume", action="store_true",
+                   help="continue an interrupted run from its last complete frame")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("info", help="describe a clawlike output file")
+    p.add_argument("file")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_info)
+
+    p = sub.add_parser("plot", help="plot a clawlike output file")
+    p.add_argument("file")
+    p.add_argument("-o", "--output", metavar="FIG.png")
+    p.add_argument("--animate", metavar="ANIM.gif")
+    p.set_defaults(func=cmd_plot)
+
+    for name, module in EXTRA_COMMANDS.items():
+        __import__(module, fromlist=["add_parser"]).add_parser(sub, name)
+    return parser
+
+
+#: Subcommands defined in their own modules: each has ``add_parser(subparsers, name)``.
+EXTRA_COMMANDS: dict[str, str] = {}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``clawlike`` console script."""
+    try:
+        args = build_parser().parse_args(argv)
+        return int(args.func(args) or 0)
+    except ClawlikeInputError as exc:
+        print(f"clawlike: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except NonFiniteStateError as exc:
+        print(f"clawlike: run failed: {exc}", file=sys.stderr)
+        return EXIT_NONFINITE
+    except KeyboardInterrupt:
+        print("clawlike: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,248 @@
+"""Basal friction and slope gravity of a granular layer (MODEL.md §3.1).
+
+Two source terms act on the momentum ``hu`` only:
+
+- :class:`CoulombFriction` (``"coulomb-friction"``): slope gravity ``g h sinθ``
+  and Coulomb friction of constant coefficient μ, with the exact update over a
+  step (the velocity stops exactly and never reverses under friction);
+- :class:`PouliquenFriction` (``"pouliquen-friction"``): slope gravity and the
+  Pouliquen (1999) friction law μ(h, u), a right-hand side for TR-BDF2.
+
+Velocity is ``u = hu/h`` where ``h > dry_tolerance``; drier cells get ``hu = 0``
+(MODEL.md §2: velocity is 0 wherever h ≤ h_dry).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from clawlike.errors import ClawlikeInputError
+from clawlike.registry import register_source
+from clawlike.source_base import SourceContext, SourceTerm
+
+__all__ = ["CoulombFriction", "PouliquenFriction", "coulomb_velocity_update", "POULIQUEN_BETA"]
+
+DEPTH, MOMENTUM = 0, 1
+
+#: β of the Pouliquen (1999) law (MODEL.md §3.1).
+POULIQUEN_BETA = 0.136
+
+
+def coulomb_velocity_update(u: np.ndarray, drive: float, resist: float, dt: float) -> np.ndarray:
+    """Exact solution of ``du/dt = drive − resist·sgn(u)`` after ``dt`` (Filippov sense).
+
+    Parameters
+    ----------
+    u : ndarray
+        Velocities at the start of the step [m s-1].
+    drive : float
+        Driving acceleration a (slope gravity g sinθ) [m s-2].
+    resist : float
+        Friction deceleration f = μ g cosθ ≥ 0 [m s-2].
+    dt : float
+        Step [s].
+
+    Returns
+    -------
+    ndarray
+        Velocities after the step.
+
+    Notes
+    -----
+    A moving cell (s = sgn u ≠ 0) has acceleration ``a − s f``. If that points
+    along the motion, or the velocity does not reach 0 within the step,
+    ``u¹ = u + (a − s f) Δt``. Otherwise u reaches 0 at ``τ = |u| / (f − s a)``
+    and, from rest, the cell stays at rest while ``|a| ≤ f`` and else moves off
+    in the direction of a: ``u¹ = sgn(a) max(|a| − f, 0) (Δt − τ)``. A cell at
+    rest is the case τ = 0, so it stays at rest to the bit while |a| ≤ f.
+
+    Examples
+    --------
+    >>> coulomb_velocity_update(np.array([1.0, 0.1, 0.0, -0.1]), 0.0, 2.0, 0.1).tolist()
+    [0.8, 0.0, 0.0, 0.0]
+    """
+    s = np.sign(u)
+    accel = drive - s * resist
+    decelerating = s * accel < 0.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tau = np.where(decelerating, -u / np.where(decelerating, accel, 1.0), 0.0)
+    moving_through = (s != 0.0) & (~decelerating | (tau >= dt))
+    from_rest = math.copysign(max(abs(drive) - resist, 0.0), drive) if drive else 0.0
+    return np.where(moving_through, u + accel * dt, from_rest * (dt - tau))
+
+
+def _check_angle(name: str, value: float) -> None:
+    if not -90.0 < value < 90.0:
+        raise ClawlikeInputError(f"{name} must be in (-90, 90) degrees, got {value}")
+
+
+@register_source("coulomb-friction")
+@dataclass(frozen=True)
+class CoulombFriction(SourceTerm):
+    """Slope gravity and Coulomb basal friction, exact stopping (MODEL.md §3.1).
+
+    Parameters
+    ----------
+    g : float
+        Gravity [m s-2].
+    slope : float
+        Channel inclination θ [degree]; positive accelerates towards +x.
+    mu : float
+        Coulomb coefficient μ = tan δ [1], ≥ 0.
+    dry_tolerance : float
+        h_dry [m]: cells with h ≤ h_dry have no velocity (hu set to 0).
+
+    Notes
+    -----
+    With the hyperbolic part applied by splitting, the driving force of the
+    source step is the slope gravity a = g sinθ, and the friction deceleration is
+    f = μ g cosθ. In each wet cell u = hu/h is advanced by the exact solution of
+    ``du/dt = a − f sgn(u)`` (:func:`coulomb_velocity_update`) and
+    ``hu ← h u¹``; h is unchanged.
+
+    :meth:`rhs` is the plain right-hand side ``(0, h (a − f sgn u))`` with
+    ``sgn 0 = 0`` and, at rest, ``0`` while |a| ≤ f. Explicit integrators
+    (``euler``, ``rk2``) using it cannot stop a cell exactly: velocities
+    chatter within f·Δt of 0 where the exact update gives 0.
+
+    References
+    ----------
+    Savage & Hutter (1989), J. Fluid Mech. 199; Mangeney et al. (2000), Pure
+    Appl. Geophys. 157, eq. 2; Doyle et al. (2007), Phys. Fluids 19, eq. 2.
+    """
+
+    changes: ClassVar[tuple[str, ...]] = ("hu",)
+    has_exact: ClassVar[bool] = True
+    has_rhs: ClassVar[bool] = True
+
+    g: float = 9.81
+    slope: float = 0.0
+    mu: float = 0.0
+    dry_tolerance: float = 1e-6
+
+    def __post_init__(self) -> None:
+        _check_angle("slope", self.slope)
+        if not self.mu >= 0.0:
+            raise ClawlikeInputError(f"mu must be >= 0, got {self.mu}")
+
+    @property
+    def drive(self) -> float:
+        """Slope gravity g sinθ [m s-2]."""
+        return self.g * math.sin(math.radians(self.slope))
+
+    @property
+    def resist(self) -> float:
+        """Friction deceleration μ g cosθ [m s-2]."""
+        return self.mu * self.g * math.cos(math.radians(self.slope))
+
+    def step_exact(self, ctx: SourceContext, t: float, dt: float) -> None:
+        h = ctx.q[DEPTH, ctx.active]
+        hu = ctx.q[MOMENTUM, ctx.active]
+        wet = h > self.dry_tolerance
+        u = np.where(wet, hu / np.where(wet, h, 1.0), 0.0)
+        u1 = coulomb_velocity_update(u, self.drive, self.resist, dt)
+        hu[...] = np.where(wet, h * u1, 0.0)
+
+    def rhs(self, q: np.ndarray, aux: np.ndarray, t: float) -> np.ndarray:
+        h, hu = q[DEPTH], q[MOMENTUM]
+        wet = h > self.dry_tolerance
+        u = np.where(wet, hu / np.where(wet, h, 1.0), 0.0)
+        drive, resist = self.drive, self.resist
+        accel = np.where(u != 0.0, drive - resist * np.sign(u),
+                         math.copysign(max(abs(drive) - resist, 0.0), drive))
+        out = np.zeros_like(q)
+        out[MOMENTUM] = np.where(wet, h * accel, 0.0)
+        return out
+
+
+@register_source("pouliquen-friction")
+@dataclass(frozen=True)
+class PouliquenFriction(SourceTerm):
+    """Slope gravity and the Pouliquen (1999) friction law (MODEL.md §3.1).
+
+    Parameters
+    ----------
+    g : float
+        Gravity [m s-2].
+    slope : float
+        Channel inclination θ [degree].
+    theta1, theta2 : float
+        Friction angles of the law [degree], θ1 < θ2: μ → tanθ1 at rest and
+        tanθ2 at high Froude number.
+    L_d : float
+        Dimensionless length L of the law, in grain diameters [1].
+    d : float
+        Grain diameter [m].
+    velocity_scale : float
+        u_r [m s-1] of the regularised sign ``u / sqrt(u² + u_r²)`` (the
+        implicit integrator needs a differentiable right-hand side).
+    dry_tolerance : float
+        h_dry [m].
+
+    Notes
+    -----
+    Right-hand side only (preferred integrator ``trbdf2``)::
+
+        ψ_h  = 0
+        ψ_hu = h (g sinθ − μ(h, u) g cosθ s(u)),
+        μ(h, u) = tanθ1 + (tanθ2 − tanθ1) exp(−β h √(g h) / (L_d d |u|)),  β = 0.136
+
+    with s(u) = u / √(u² + u_r²). Cells with h ≤ h_dry get ψ = 0.
+
+    References
+    ----------
+    Pouliquen (1999), Phys. Fluids 11, 542; Pouliquen & Forterre (2002),
+    J. Fluid Mech. 453, 133 (depth-averaged form).
+    """
+
+    changes: ClassVar[tuple[str, ...]] = ("hu",)
+    has_exact: ClassVar[bool] = False
+    has_rhs: ClassVar[bool] = True
+
+    g: float = 9.81
+    slope: float = 0.0
+    theta1: float = 21.0
+    theta2: float = 33.0
+    L_d: float = 1.0
+    d: float = 3e-4
+    velocity_scale: float = 1e-3
+    dry_tolerance: float = 1e-6
+
+    def __post_init__(self) -> None:
+        _check_angle("slope", self.slope)
+        if not 0.0 <= self.theta1 < self.theta2 < 90.0:
+            raise ClawlikeInputError(
+                f"need 0 <= theta1 < theta2 < 90 degrees, got {self.theta1}, {self.theta2}")
+        if not (self.L_d > 0 and self.d > 0 and self.velocity_scale > 0):
+            raise ClawlikeInputError("L_d, d and velocity_scale must be positive")
+
+    def preferred_integrator(self) -> str:
+        return "trbdf2"
+
+    def friction_coefficient(self, h: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """μ(h, u) of the Pouliquen law [1] (tanθ1 where u = 0)."""
+        tan1 = math.tan(math.radians(self.theta1))
+        tan2 = math.tan(math.radians(self.theta2))
+        hp = np.maximum(h, 0.0)
+        speed = np.abs(u)
+        moving = speed > 0.0
+        with np.errstate(divide="ignore", over="ignore"):
+            ratio = POULIQUEN_BETA * hp * np.sqrt(self.g * hp) / (
+                self.L_d * self.d * np.where(moving, speed, 1.0))
+        return tan1 + (tan2 - tan1) * np.where(moving, np.exp(-ratio), 0.0)
+
+    def rhs(self, q: np.ndarray, aux: np.ndarray, t: float) -> np.ndarray:
+        h, hu = q[DEPTH], q[MOMENTUM]
+        wet = h > self.dry_tolerance
+        u = np.where(wet, hu / np.where(wet, h, 1.0), 0.0)
+        theta = math.radians(self.slope)
+        mu = self.friction_coefficient(h, u)
+        sign = u / np.sqrt(u * u + self.velocity_scale**2)
+        out = np.zeros_like(q)
+        out[MOMENTUM] = np.where(
+            wet, h * self.g * (math.sin(theta) - mu * math.cos(theta) * sign), 0.0)
+        return out

@@ -1,0 +1,28 @@
+"""Shared helpers for the test suite."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import clawlike
+
+
+def l1_error(sim, result, component=0, relative=False):
+    """L1 error of a component against the problem's exact cell averages."""
+    exact = sim.problem.cell_average_exact(sim.grid, result.t)
+    err = np.abs(result.q[component] - exact[component]).sum() * sim.grid.dx
+    if relative:
+        return err / (np.abs(exact[component]).sum() * sim.grid.dx)
+    return err
+
+
+def run_with_error(problem, component=0, relative=False, **values):
+    sim = clawlike.simulation(problem, **values)
+    result = sim.run()
+    return sim, result, l1_error(sim, result, component, relative)
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(20261214)

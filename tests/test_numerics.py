@@ -1,0 +1,171 @@
+"""Convergence, conservation and stability of the wave-propagation scheme.
+
+Every asserted number comes from an exact solution (advection, dam break,
+Burgers), a conservation law (periodic problems) or the well-balanced
+property (lake at rest).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from conftest import run_with_error
+
+import clawlike
+from clawlike.exact import dam_break_middle_state
+
+
+@pytest.mark.parametrize("limiter", ["none", "mc"])
+def test_smooth_advection_is_second_order(limiter):
+    """Observed L1 order between 200 and 800 cells is >= 1.9 (LeVeque 2002 §8.5)."""
+    errors = [run_with_error("advection", nx=nx, limiter=limiter, frames=1)[2]
+              for nx in (200, 800)]
+    order = math.log(errors[0] / errors[1]) / math.log(4.0)
+    assert order >= 1.9, (limiter, errors, order)
+
+
+def test_first_order_is_first_order():
+    errors = [run_with_error("advection", nx=nx, order=1, frames=1)[2] for nx in (200, 800)]
+    order = math.log(errors[0] / errors[1]) / math.log(4.0)
+    assert 0.9 <= order <= 1.1
+
+
+@pytest.mark.parametrize("problem", ["advection", "acoustics"])
+@pytest.mark.parametrize("kernel", ["compiled", "numpy"])
+def test_periodic_problems_conserve_sum(problem, kernel):
+    """Σ q Δx is conserved to 1e-13 relative on a periodic domain (flux form)."""
+    sim = clawlike.simulation(problem, nx=128, kernel=kernel, frames=2)
+    result = sim.run()
+    initial, final = result.frames_q[0].sum(axis=1), result.frames_q[-1].sum(axis=1)
+    scale = np.abs(result.frames_q[0]).sum(axis=1).max()  # zero-mean components too
+    assert np.all(np.abs(final - initial) <= 1e-13 * scale)
+
+
+def test_acoustics_matches_exact_pulse():
+    errs = [run_with_error("acoustics", nx=nx, frames=1)[2] for nx in (200, 400)]
+    assert errs[1] < errs[0] / 3.0  # close to second order on a smooth pulse
+
+
+def test_compiled_and_numpy_paths_agree():
+    """The Numba and NumPy implementations are the same scheme."""
+    for problem, values in [("dam-break", {"nx": 200}), ("acoustics", {"nx": 100}),
+                            ("lake-at-rest", {"nx": 100, "t_final": 0.05})]:
+        a = clawlike.run(problem, kernel="compiled", frames=1, **values)
+        b = clawlike.run(problem, kernel="numpy", frames=1, **values)
+        assert a.summary["steps"] == b.summary["steps"]
+        np.testing.assert_allclose(a.q, b.q, rtol=1e-12, atol=1e-13)
+
+
+# -- dam break -------------------------------------------------------------------------------
+@pytest.mark.parametrize(("solver", "bound"), [("roe", 3e-4), ("fwave", 3e-4),
+                                               ("hlle", 4e-4), ("hydrostatic-hll", 4e-4)])
+def test_wet_dam_break_converges_to_stoker(solver, bound):
+    """Relative L1 error of h at 1600 cells, decreasing with refinement.
+
+    The Roe-type solvers reach <= 3e-4 (the project's acceptance bound); the
+    HLL-type solvers smear the shock over one more cell and are held to 4e-4.
+    """
+    errors = [run_with_error("dam-break", relative=True, nx=nx, solver=solver, frames=1)[2]
+              for nx in (400, 800, 1600)]
+    assert errors[0] > errors[1] > errors[2], errors
+    assert errors[2] <= bound, errors
+
+
+def test_wet_dam_break_middle_state():
+    """The plateau of the numerical solution has the exact middle depth."""
+    h_mid, u_mid = dam_break_middle_state(3.0, 1.0, 1.0)
+    result = clawlike.run("dam-break", nx=1600, frames=1)
+    x = result.grid.centers
+    plateau = (x > 0.2 * 2.0) & (x < 0.9 * 2.0)  # inside (fan tail, shock) at t = 2
+    np.testing.assert_allclose(result.q[0, plateau], h_mid, rtol=2e-3)
+    np.testing.assert_allclose(result.q[1, plateau] / result.q[0, plateau], u_mid, rtol=5e-3)
+
+
+@pytest.mark.parametrize("solver", ["hlle", "hydrostatic-hll"])
+def test_dry_dam_break_front_speed(solver):
+    """Ritter: the front travels at 2√(g h_l); the numerical front converges to it."""
+    t_final, h_left, g = 1.0, 1.0, 1.0
+    exact_front = 2.0 * math.sqrt(g * h_left) * t_final
+    gaps = []
+    for nx in (400, 1600):
+        result = clawlike.run("dam-break", h_left=h_left, h_right=0.0, g=g, nx=nx,
+                              solver=solver, t_final=t_final, frames=1)
+        assert np.all(result.q[0] >= 0.0)
+        wet = np.flatnonzero(result.q[0] > 1e-6)
+        front = result.grid.edges[wet[-1] + 1]
+        gaps.append(abs(front - exact_front))
+    assert gaps[1] < gaps[0]
+    assert gaps[1] < 0.05 * exact_front, gaps
+
+
+@pytest.mark.parametrize("solver", ["hlle", "hydrostatic-hll"])
+def test_dry_dam_break_l1_decreases(solver):
+    errors = [run_with_error("dam-break", relative=True, h_right=0.0, nx=nx, solver=solver,
+                             t_final=1.0, frames=1)[2] for nx in (200, 400, 800)]
+    assert errors[0] > errors[1] > errors[2]
+
+
+# -- well balancing ----------------------------------------------------------------------------
+@pytest.mark.parametrize("solver", ["fwave", "hydrostatic-hll"])
+def test_lake_at_rest_for_1000_steps(solver):
+    """u = 0, h + b = const stays at rest: |u| <= 1e-12 after 1000 steps."""
+    sim = clawlike.simulation("lake-at-rest", solver=solver, nx=100, dt_initial=1e-3,
+                              dt_max=1e-3, t_final=1.0, frames=1)
+    result = sim.run()
+    assert result.summary["steps"] == 1000
+    h, hu = result.q
+    assert np.max(np.abs(hu / np.maximum(h, 1e-300))) <= 1e-12
+    np.testing.assert_allclose(h + result.aux[0], 1.0, rtol=0, atol=1e-12)
+
+
+def test_lake_at_rest_with_dry_island_hydrostatic():
+    sim = clawlike.simulation("lake-at-rest", dry_island=True, nx=100, dt_initial=1e-3,
+                              dt_max=1e-3, t_final=0.5, frames=1)
+    result = sim.run()
+    assert np.max(np.abs(result.q[1])) <= 1e-12
+    assert np.all(result.q[0] >= 0)
+
+
+# -- time stepping ------------------------------------------------------------------------------
+def test_step_violating_cfl_is_retaken():
+    """A first Δt 10x the stable one is rejected and retaken, never accepted."""
+    sim = clawlike.simulation("dam-break", nx=100, frames=1)
+    stable = sim._initial_dt() / sim.settings.cfl  # Courant number 1
+    sim = clawlike.simulation("dam-break", nx=100, frames=1, dt_initial=10 * stable)
+    accepted = []
+    original = sim._hyperbolic_update
+
+    def spy(dt):
+        accepted.append(dt)
+        original(dt)
+
+    sim._hyperbolic_update = spy
+    sim.run()
+    assert sim.rejected >= 1
+    assert max(accepted) <= stable * (1 + 1e-12)
+
+
+def test_output_times_are_hit_exactly():
+    result = clawlike.run("advection", nx=50, output_times=(0.1, 0.35, 0.7))
+    assert result.times.tolist() == [0.0, 0.1, 0.35, 0.7]
+
+
+def test_dt_max_caps_the_step():
+    sim = clawlike.simulation("advection", nx=20, dt_max=1e-3, t_final=0.01, frames=1)
+    sim.run()
+    assert sim.steps == 10
+
+
+def test_burgers_transonic_rarefaction_has_no_shock():
+    """q_l = −1, q_r = 1: the entropy solution is the fan q = x/t through 0."""
+    sim, result, err = run_with_error("burgers", q_left=-1.0, q_right=1.0, nx=400, frames=1)
+    assert err < 5e-3
+    centre = np.abs(result.grid.centers) < 0.1
+    assert np.max(np.abs(result.q[0, centre] - result.grid.centers[centre] / result.t)) < 0.03
+
+
+def test_burgers_shock_speed():
+    sim, result, err = run_with_error("burgers", q_left=1.0, q_right=0.0, nx=400, frames=1)
+    assert err < 5e-3

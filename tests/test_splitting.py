@@ -1,0 +1,88 @@
+"""Fractional-step splitting and the generic source integrators.
+
+The test problem is advection with a spatially varying decay,
+q_t + u q_x = −λ(x) q, λ(x) = 1 + ½ sin(2πx), whose exact solution along
+characteristics is q₀(x − ut) exp(−∫₀ᵗ λ(x − u(t − s)) ds). The two
+operators do not commute, so Godunov splitting is first order in time and
+Strang splitting second order (LeVeque 2002 §17.3-17.5).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+
+import clawlike
+from clawlike.problems.simple import SmoothAdvection
+from clawlike.source_base import SourceTerm
+
+
+@dataclass(frozen=True)
+class VaryingDecay(SourceTerm):
+    """q_t = −λ(x) q with an exact update and a right-hand side."""
+
+    changes = ("q",)
+    has_exact = True
+    has_rhs = True
+    x: np.ndarray = None
+
+    def rate(self, x):
+        return 1.0 + 0.5 * np.sin(2.0 * math.pi * x)
+
+    def step_exact(self, ctx, t, dt):
+        ctx.q[0] *= np.exp(-self.rate(ctx.x) * dt)
+
+    def rhs(self, q, aux, t):
+        return -self.rate(self.x)[None] * q
+
+
+@dataclass(frozen=True)
+class DecayingAdvection(SmoothAdvection):
+    defaults = {**SmoothAdvection.defaults, "t_final": 0.5}
+
+    def sources(self, settings):
+        return [VaryingDecay(x=self.grid(settings.nx or None).centers)]
+
+    def exact_solution(self, x, t):
+        x = np.asarray(x)
+        u = self.u
+        integral = t - 0.5 / (2 * math.pi * u) * (np.cos(2 * math.pi * x)
+                                                  - np.cos(2 * math.pi * (x - u * t)))
+        return super().exact_solution(x, t) * np.exp(-integral)[None]
+
+
+def error(nx, splitting, integrator="exact", cfl=0.9):
+    sim = clawlike.simulation(DecayingAdvection(), nx=nx, splitting=splitting,
+                              integrator=integrator, frames=1, limiter="none", cfl=cfl)
+    result = sim.run()
+    exact = sim.problem.cell_average_exact(sim.grid, result.t)
+    return np.abs(result.q - exact).sum() * sim.grid.dx
+
+
+def order(splitting, integrator="exact"):
+    e = [error(nx, splitting, integrator) for nx in (100, 400)]
+    return math.log(e[0] / e[1]) / math.log(4.0)
+
+
+def test_strang_is_second_order():
+    assert order("strang") >= 1.9
+
+
+def test_godunov_is_first_order_in_time():
+    assert 0.8 <= order("godunov") <= 1.3
+
+
+@pytest.mark.parametrize("integrator", ["rk2", "trbdf2"])
+def test_second_order_integrators_with_strang(integrator):
+    assert order("strang", integrator) >= 1.9
+
+
+def test_euler_integrator_converges():
+    assert order("godunov", "euler") >= 0.8
+
+
+def test_strang_is_more_accurate_than_godunov():
+    assert error(200, "strang") < error(200, "godunov") / 5

@@ -236,7 +236,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 #: Subcommands defined in their own modules: each has ``add_parser(subparsers, name)``.
-EXTRA_COMMANDS: dict[str, str] = {}
+EXTRA_COMMANDS: dict[str, str] = {"convergence": "clawlike.convergence"}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

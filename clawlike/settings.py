@@ -10,7 +10,7 @@ from typing import Any
 from clawlike.errors import ClawlikeInputError, suggest
 from clawlike.limiters import limiter_id
 from clawlike.problem import coerce_value
-from clawlike.source_base import INTEGRATORS, SPLITTINGS, check_integrator
+from clawlike.source_base import SPLITTINGS, check_integrator
 
 __all__ = ["RunSettings", "SETTING_HELP"]
 
@@ -113,7 +113,7 @@ class RunSettings:
         if self.max_steps < 1:
             raise ClawlikeInputError(f"max_steps must be at least 1, got {self.max_steps}")
         times = self.output_times
-        if times and (any(b <= a for a, b in zip(times, times[1:])) or times[0] < 0):
+        if times and (any(b <= a for a, b in zip(times, times[1:], strict=False)) or times[0] < 0):
             raise ClawlikeInputError("output_times must be increasing and >= 0")
 
     @classmethod

@@ -1,0 +1,63 @@
+"""Source terms of the granular-flow problems (MODEL.md §3), and the positivity clip.
+
+The terms live in :mod:`clawlike.sources.friction` (slope gravity, Coulomb and
+Pouliquen friction), :mod:`clawlike.sources.rain` (raining column) and
+:mod:`clawlike.sources.deposition` (sedimentation, static wedge); importing
+this module registers all of them. :class:`PositivityClip` is defined here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from clawlike.registry import register_source
+from clawlike.source_base import SourceContext, SourceTerm
+from clawlike.sources.deposition import (
+    Sedimentation,
+    WedgeRemoval,
+    front_position,
+    transfer_to_deposit,
+    wedge_profile,
+)
+from clawlike.sources.friction import CoulombFriction, PouliquenFriction, coulomb_velocity_update
+from clawlike.sources.rain import RainingColumn, lock_weights
+
+__all__ = [
+    "CoulombFriction", "PouliquenFriction", "RainingColumn", "Sedimentation", "WedgeRemoval",
+    "PositivityClip", "coulomb_velocity_update", "front_position", "lock_weights",
+    "transfer_to_deposit", "wedge_profile",
+]
+
+DEPTH, MOMENTUM = 0, 1
+
+
+@register_source("positivity-clip")
+@dataclass(frozen=True)
+class PositivityClip(SourceTerm):
+    """Set negative depths to 0 and count the mass this adds (for non-positive solvers).
+
+    The f-wave solver is not positivity preserving: flow onto a (nearly) dry
+    bed can leave slightly negative h. This term, placed first after the
+    hyperbolic step, sets ``h < 0`` to 0 and ``hu`` to 0 there, and adds the
+    volume created, ``Σ max(−h, 0) Δx`` [m²], to ``ctx.budget["clipped"]`` so
+    the mass budget reports it instead of hiding it.
+
+    Notes
+    -----
+    ``h ← max(h, 0)``; ``hu ← 0`` where h was < 0.
+    """
+
+    changes: ClassVar[tuple[str, ...]] = ("h", "hu")
+    has_exact: ClassVar[bool] = True
+
+    def step_exact(self, ctx: SourceContext, t: float, dt: float) -> None:
+        h = ctx.q[DEPTH, ctx.active]
+        negative = h < 0.0
+        if not negative.any():
+            return
+        ctx.budget["clipped"] = ctx.budget.get("clipped", 0.0) - float(h[negative].sum()) * ctx.dx
+        h[negative] = 0.0
+        ctx.q[MOMENTUM, ctx.active][negative] = 0.0

@@ -11,10 +11,11 @@ import math
 
 import numpy as np
 import pytest
-from conftest import run_with_error
 
 import clawlike
 from clawlike.exact import dam_break_middle_state
+
+from conftest import run_with_error
 
 
 @pytest.mark.parametrize("limiter", ["none", "mc"])

@@ -1,4 +1,4 @@
-"""The README's Python examples run as written, and its quick-start commands are the ones CI runs."""
+"""The README's Python examples run as written; its test command is the one CI runs."""
 
 from __future__ import annotations
 

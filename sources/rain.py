@@ -1,0 +1,143 @@
+"""The raining column of Larrieu et al. (2006) (MODEL.md §3.2)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from clawlike.errors import ClawlikeInputError
+from clawlike.grid import Grid
+from clawlike.registry import register_source
+from clawlike.source_base import SourceContext, SourceTerm
+
+__all__ = ["RainingColumn", "lock_weights"]
+
+DEPTH, MOMENTUM = 0, 1
+
+
+def lock_weights(centers: np.ndarray, dx: float, start: float, width: float,
+                 ) -> tuple[int, int, np.ndarray]:
+    """Covered fractions of the cells overlapping the lock ``[start, start + width]``.
+
+    Parameters
+    ----------
+    centers : ndarray, shape (n,)
+        Cell centres [m], increasing.
+    dx : float
+        Cell width [m].
+    start, width : float
+        Lock position and width x0 [m].
+
+    Returns
+    -------
+    lo, hi : int
+        The lock cells are ``lo:hi``.
+    weights : ndarray, shape (hi - lo,)
+        Fraction of each of those cells inside the lock, in (0, 1]; the cell
+        containing the lock's end is weighted by its covered fraction, so that
+        ``weights.sum() * dx == width`` to round-off on any grid.
+
+    Examples
+    --------
+    >>> lo, hi, w = lock_weights(np.array([0.5, 1.5, 2.5]), 1.0, 0.0, 1.25)
+    >>> lo, hi, w.tolist()
+    (0, 2, [1.0, 0.25])
+    """
+    end = start + width
+    lo = int(np.searchsorted(centers, start - 0.5 * dx, side="right"))
+    hi = int(np.searchsorted(centers, end + 0.5 * dx, side="left"))
+    left = np.maximum(centers[lo:hi] - 0.5 * dx, start)
+    right = np.minimum(centers[lo:hi] + 0.5 * dx, end)
+    weights = np.clip((right - left) / dx, 0.0, 1.0)
+    keep = weights > 0.0
+    first, last = np.flatnonzero(keep)[[0, -1]] if keep.any() else (0, -1)
+    return lo + int(first), lo + int(last) + 1, weights[first : last + 1]
+
+
+@register_source("raining-column")
+@dataclass(frozen=True)
+class RainingColumn(SourceTerm):
+    """Mass raining into the lock, q(x, t) = g t H(x0 − x) H(t_r − t) (MODEL.md §3.2).
+
+    Parameters
+    ----------
+    lock_width : float
+        x0 [m]: the lock is ``[lock_start, lock_start + x0]``.
+    rain_depth : float
+        h0 − h_i [m]: the depth rained in until t_r; the rained volume per unit
+        width is ``rain_depth · lock_width``.
+    g : float
+        Gravity of the free fall [m s-2].
+    momentum : bool
+        Rain momentum switch (MODEL.md §3.5). On: the rain carries the local
+        velocity (h changes, u unchanged). Off: hu unchanged.
+    lock_start : float
+        Back of the lock [m].
+    dry_tolerance : float
+        h_dry [m]; with momentum on, hu is rescaled only where the old h exceeds it.
+
+    Notes
+    -----
+    The rate is integrated exactly over each step: with t₁ = min(t + Δt, t_r),
+    each lock cell i receives ``w_i · g (t₁² − t²) / 2`` where w_i is its covered
+    fraction of the lock (:func:`lock_weights`); so Σ w_i Δx = x0 and the total
+    rained volume is g t_r² x0 / 2 = (h0 − h_i) x0 to round-off on any grid.
+    The volume added is accumulated in ``ctx.budget["added"]``.
+
+    References
+    ----------
+    Larrieu, Staron & Hinch (2006), J. Fluid Mech. 554, 259, §4.
+    """
+
+    changes: ClassVar[tuple[str, ...]] = ("h", "hu")
+    has_exact: ClassVar[bool] = True
+
+    lock_width: float = 0.09
+    rain_depth: float = 0.621
+    g: float = 9.81
+    momentum: bool = True
+    lock_start: float = 0.0
+    dry_tolerance: float = 1e-6
+
+    def __post_init__(self) -> None:
+        if not (self.lock_width > 0 and self.rain_depth >= 0 and self.g > 0):
+            raise ClawlikeInputError("lock_width and g must be positive, rain_depth >= 0")
+
+    @property
+    def rain_time(self) -> float:
+        """t_r = sqrt(2 (h0 − h_i) / g) [s]."""
+        return math.sqrt(2.0 * self.rain_depth / self.g)
+
+    def rained_depth(self, t0: float, t1: float) -> float:
+        """Depth rained over [t0, t1]: ∫ g t dt over [t0, min(t1, t_r)] [m]."""
+        t1 = min(t1, self.rain_time)
+        if t1 <= t0:
+            return 0.0
+        return 0.5 * self.g * (t1 - t0) * (t1 + t0)
+
+    def is_idle(self, t: float, memory: dict) -> bool:
+        return t >= self.rain_time
+
+    def forced_cells(self, grid: Grid, t: float, memory: dict) -> tuple[int, int] | None:
+        """The lock cells while it rains (so the active window holds them)."""
+        if t >= self.rain_time:
+            return None
+        lo, hi, _ = lock_weights(grid.centers, grid.dx, self.lock_start, self.lock_width)
+        return lo, hi
+
+    def step_exact(self, ctx: SourceContext, t: float, dt: float) -> None:
+        depth = self.rained_depth(t, t + dt)
+        if depth == 0.0:
+            return
+        lo, hi, weights = lock_weights(ctx.x, ctx.dx, self.lock_start, self.lock_width)
+        h = ctx.q[DEPTH, lo:hi]
+        h_new = h + depth * weights
+        if self.momentum:
+            hu = ctx.q[MOMENTUM, lo:hi]
+            wet = h > self.dry_tolerance
+            hu[...] = np.where(wet, hu * (h_new / np.where(wet, h, 1.0)), hu)
+        h[...] = h_new
+        ctx.budget["added"] = ctx.budget.get("added", 0.0) + depth * float(weights.sum()) * ctx.dx

@@ -145,10 +145,14 @@ def cmd_run(args: argparse.Namespace) -> int:
     progress = not args.quiet and not args.json
     history = "clawlike " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     if args.output:
-        from clawlike.output import run_to_file
+        from clawlike.output import RunInterrupted, run_to_file
 
-        result = run_to_file(sim, args.output, history=history, overwrite=args.overwrite,
-                             resume=args.resume, progress=progress)
+        try:
+            result = run_to_file(sim, args.output, history=history, overwrite=args.overwrite,
+                                 resume=args.resume, progress=progress)
+        except RunInterrupted as exc:  # SIGINT/SIGTERM: complete frames kept, say how to resume
+            print(f"clawlike: {exc}", file=sys.stderr)
+            return exc.exit_status
     else:
         if args.resume:
             raise ClawlikeInputError("--resume needs -o OUT.nc")

@@ -27,8 +27,8 @@ SETTING_HELP = {
     "t_final": "end time [s] (granular problems may stop earlier, when all is static)",
     "frames": "number of evenly spaced output intervals (frames + 1 output times)",
     "output_times": "explicit output times [s] (overrides frames)",
-    "nx": "number of cells; 0 = problem default",
-    "dx": "cell width [m]; 0 = use nx",
+    "nx": "number of cells (default: the problem's)",
+    "dx": "cell width [m] (instead of nx)",
     "kernel": "compiled (Numba) or numpy (plain NumPy reference path)",
     "max_steps": "stop with an error after this many steps",
 }
@@ -60,8 +60,8 @@ class RunSettings:
     t_final: float = 1.0
     frames: int = 10
     output_times: tuple[float, ...] = ()
-    nx: int = 0
-    dx: float = 0.0
+    nx: int | None = None
+    dx: float | None = None
     kernel: str = "compiled"
     max_steps: int = 10_000_000
 
@@ -69,6 +69,9 @@ class RunSettings:
         types = {f.name: f.type for f in dataclasses.fields(self)}
         for name, kind in types.items():
             value = getattr(self, name)
+            if value is None and name in ("nx", "dx"):
+                continue
+            kind = kind.split(" |")[0]
             if name == "output_times":
                 value = _parse_times(value)
             elif name == "dt_max" and isinstance(value, str) and value.strip() == "inf":
@@ -102,11 +105,11 @@ class RunSettings:
             raise ClawlikeInputError(f"t_final must be positive, got {self.t_final}")
         if self.frames < 1:
             raise ClawlikeInputError(f"frames must be at least 1, got {self.frames}")
-        if self.nx < 0:
+        if self.nx is not None and self.nx < 1:
             raise ClawlikeInputError(f"nx must be at least 1, got {self.nx}")
-        if self.dx < 0:
+        if self.dx is not None and not self.dx > 0:
             raise ClawlikeInputError(f"dx must be positive, got {self.dx}")
-        if self.nx and self.dx:
+        if self.nx is not None and self.dx is not None:
             raise ClawlikeInputError("give nx or dx, not both")
         if self.kernel not in ("compiled", "numpy"):
             raise ClawlikeInputError(f"kernel must be compiled or numpy, got {self.kernel!r}")

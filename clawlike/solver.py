@@ -120,7 +120,7 @@ class Simulation:
                  riemann_solver: RiemannSolver | None = None):
         self.problem = problem
         self.settings = settings
-        self.grid = problem.grid(settings.nx or None, settings.dx or None)
+        self.grid = problem.grid(settings.nx, settings.dx)
         name = settings.solver or problem.defaults.get("solver", "")
         if riemann_solver is None and not name:
             raise ClawlikeInputError(f"problem {problem.name!r} names no default solver; "
@@ -222,11 +222,13 @@ class Simulation:
         dtdx = dt / self.grid.dx
         second = self.settings.order == 2
         if self._kernel is not None:
-            update_compiled(qw, waves, speeds, amdq, apdq, dtdx, second, self._limiter,
-                            self.rp.fwave)
+            finite = update_compiled(qw, waves, speeds, amdq, apdq, dtdx, second,
+                                     self._limiter, self.rp.fwave)
         else:
-            update_numpy(qw, waves, speeds, amdq, apdq, dtdx, second, self.settings.limiter,
-                         self.rp.fwave)
+            finite = update_numpy(qw, waves, speeds, amdq, apdq, dtdx, second,
+                                  self.settings.limiter, self.rp.fwave)
+        if not finite:
+            raise self._nonfinite("after the wave-propagation update")
 
     def _sources(self, t: float, dt: float, reverse: bool = False) -> None:
         if not self.sources:
@@ -338,6 +340,8 @@ class Simulation:
         stopped = False
 
         def record() -> None:
+            if not np.isfinite(self.q).all():
+                raise self._nonfinite("at an output time")
             times.append(self.t)
             frames_q.append(self.q.copy())
             frames_aux.append(self.aux.copy())

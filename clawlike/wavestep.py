@@ -25,6 +25,8 @@ benchmark baseline).
 
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 
@@ -67,6 +69,11 @@ def update_compiled(q, waves, speeds, amdq, apdq, dtdx, second_order, limiter, f
         Limiter id (:data:`clawlike.limiters.LIMITERS`).
     fwave : bool
         The waves are f-waves.
+
+    Returns
+    -------
+    bool
+        True when every updated value is finite.
     """
     num_eqn, m = q.shape
     num_waves = speeds.shape[0]
@@ -102,6 +109,11 @@ def update_compiled(q, waves, speeds, amdq, apdq, dtdx, second_order, limiter, f
         for i in range(first, last):
             for k in range(num_eqn):
                 q[k, i] -= dtdx * (apdq[k, i - 1] + amdq[k, i])
+    finite = True
+    for i in range(first, last):
+        for k in range(num_eqn):
+            finite &= math.isfinite(q[k, i])
+    return finite
 
 
 def update_numpy(q, waves, speeds, amdq, apdq, dtdx, second_order, limiter_name, fwave):
@@ -127,3 +139,4 @@ def update_numpy(q, waves, speeds, amdq, apdq, dtdx, second_order, limiter_name,
         correction[:, 1:-1] = np.einsum("pj,kpj->kj", factor, waves[:, :, 1:-1])
         du = du + correction[:, 1:] - correction[:, :-1]
     q[:, inner] -= dtdx * du[:, NUM_GHOST - 1 : du.shape[1] - NUM_GHOST + 1]
+    return bool(np.isfinite(q[:, inner]).all())

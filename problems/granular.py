@@ -53,8 +53,15 @@ def _solver_name(problem: Problem, settings: Any) -> str:
     return getattr(settings, "solver", "") or problem.defaults.get("solver", "")
 
 
-def _needs_clip(name: str) -> bool:
-    """True unless the named solver is positivity preserving."""
+def _needs_clip(name: str, order: int) -> bool:
+    """True unless the named solver is positivity preserving at this order.
+
+    The second-order wave-propagation correction is not positivity preserving
+    even on top of a positive solver (hydrostatic-hll gives h ≈ −4e-6 m at the
+    collapse front), so order 2 always gets the counted clip.
+    """
+    if order == 2:
+        return True
     if name in POSITIVE_SOLVERS:
         return False
     cls = riemann_solvers.get(name) if name in riemann_solvers else None
@@ -198,9 +205,9 @@ class CollapseMonitor(Monitor):
         self.sedimenting = sedimenting
         self.memory = {"front_cell": initial_front_cell,
                        "front_m": float(self.edges_right[initial_front_cell])
-                       if initial_front_cell >= 0 else NAN,
+                       if initial_front_cell >= 0 else None,
                        "front_changes": [[0.0, initial_front_cell]], "wedge_time": None,
-                       "static_time": None, "back_height": NAN, "min_h": math.inf,
+                       "static_time": None, "back_height": None, "min_h": None,
                        "mass_drift": 0.0, "t": 0.0}
 
     def expected_mass(self, t: float) -> float:
@@ -215,13 +222,14 @@ class CollapseMonitor(Monitor):
         cell = int(cells[-1]) if cells.size else -1
         if cell != mem["front_cell"]:
             mem["front_cell"] = cell
-            mem["front_m"] = float(self.edges_right[cell]) if cell >= 0 else NAN
+            mem["front_m"] = float(self.edges_right[cell]) if cell >= 0 else None
             mem["front_changes"].append([float(t), cell])
         if self.wedge and mem["wedge_time"] is None and b[0] > 0.0:
             mem["wedge_time"] = float(t)
         mem["t"] = float(t)
         mem["back_height"] = float(total[0])
-        mem["min_h"] = min(mem["min_h"], float(h.min()))
+        low = float(h.min())
+        mem["min_h"] = low if mem["min_h"] is None else min(mem["min_h"], low)
         drift = abs(float(total.sum()) * self.dx - self.expected_mass(t))
         mem["mass_drift"] = max(mem["mass_drift"], drift)
         if t < self.rain.rain_time or mem["static_time"] is not None:
@@ -250,11 +258,14 @@ class CollapseMonitor(Monitor):
     def summary(self):
         mem = self.memory
         total = max(self.expected_mass(mem["t"]), 1e-300)
-        return {"runout_m": mem["front_m"], "front_stop_time_s": self.front_stop_time(),
-                "static_time_s": NAN if mem["static_time"] is None else mem["static_time"],
-                "back_height_m": mem["back_height"],
-                "wedge_time_s": NAN if mem["wedge_time"] is None else mem["wedge_time"],
-                "rain_time_s": self.rain.rain_time, "min_h_m": mem["min_h"],
+        def number(value):
+            return NAN if value is None else float(value)
+
+        return {"runout_m": number(mem["front_m"]), "front_stop_time_s": self.front_stop_time(),
+                "static_time_s": number(mem["static_time"]),
+                "back_height_m": number(mem["back_height"]),
+                "wedge_time_s": number(mem["wedge_time"]),
+                "rain_time_s": self.rain.rain_time, "min_h_m": number(mem["min_h"]),
                 "mass_drift_max_rel": mem["mass_drift"] / total}
 
 
@@ -284,8 +295,8 @@ class ColumnCollapse(Problem):
 
     references = ("Doyle, Huppert, Lube, Mader & Sparks (2007), Phys. Fluids 19, 106601; "
                   "Larrieu, Staron & Hinch (2006), J. Fluid Mech. 554, 259")
-    defaults = {"solver": "hydrostatic-hll", "dx": 1e-3, "t_final": 5.0, "dt_max": 1e-2,
-                "frames": 20}
+    defaults = {"solver": "hydrostatic-hll", "order": 1, "dx": 1e-3, "t_final": 5.0,
+                "dt_max": 1e-2, "frames": 20}
 
     a: float = parameter(7.0, units="1", help="aspect ratio h0/x0 of the column", minimum=0.0,
                          exclusive_minimum=True)
@@ -385,7 +396,11 @@ class ColumnCollapse(Problem):
         return Wall(reflect=(MOMENTUM,)), Extrapolation()
 
     def active_component(self):
-        return (DEPTH, H_DRY)
+        # Not h_dry: a cell with 0 < h <= h_dry still exchanges (tiny) fluxes, and
+        # a window edge between two such cells leaks mass (~1e-11 of the total
+        # here); with threshold = prelayer the cells left out hold exactly the
+        # prelayer at rest (or nothing), whose fluxes vanish.
+        return (DEPTH, self.prelayer)
 
     def friction_source(self):
         if self.friction == "pouliquen":
@@ -406,7 +421,8 @@ class ColumnCollapse(Problem):
                              wedge=wedge, dry_tolerance=H_DRY)
 
     def sources(self, settings):
-        clip = PositivityClip() if _needs_clip(_solver_name(self, settings)) else None
+        order = getattr(settings, "order", 1)
+        clip = PositivityClip() if _needs_clip(_solver_name(self, settings), order) else None
         terms = [clip, self.friction_source(), self.rain(), self.deposition_source()]
         return [term for term in terms if term is not None]
 

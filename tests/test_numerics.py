@@ -86,19 +86,24 @@ def test_wet_dam_break_middle_state():
 
 @pytest.mark.parametrize("solver", ["hlle", "hydrostatic-hll"])
 def test_dry_dam_break_front_speed(solver):
-    """Ritter: the front travels at 2√(g h_l); the numerical front converges to it."""
-    t_final, h_left, g = 1.0, 1.0, 1.0
-    exact_front = 2.0 * math.sqrt(g * h_left) * t_final
-    gaps = []
+    """Ritter: the front travels at 2√(g h_l).
+
+    The numerical front (right edge of the last cell with h > 1e-6 m) lags the
+    exact one by a few cells, a lag that shrinks slowly with Δx; its *speed*,
+    measured between t = 0.5 and 1, converges to 2√(g h_l) (within 5% at 1600 cells).
+    """
+    h_left, g = 1.0, 1.0
+    exact_speed = 2.0 * math.sqrt(g * h_left)
+    speed_errors = []
     for nx in (400, 1600):
         result = clawlike.run("dam-break", h_left=h_left, h_right=0.0, g=g, nx=nx,
-                              solver=solver, t_final=t_final, frames=1)
-        assert np.all(result.q[0] >= 0.0)
-        wet = np.flatnonzero(result.q[0] > 1e-6)
-        front = result.grid.edges[wet[-1] + 1]
-        gaps.append(abs(front - exact_front))
-    assert gaps[1] < gaps[0]
-    assert gaps[1] < 0.05 * exact_front, gaps
+                              lower=-2.0, upper=4.0, solver=solver, output_times=(0.5, 1.0))
+        assert np.all(result.frames_q[:, 0] >= 0.0)
+        fronts = [result.grid.edges[np.flatnonzero(q[0] > 1e-6)[-1] + 1]
+                  for q in result.frames_q[1:]]
+        speed_errors.append(abs((fronts[1] - fronts[0]) / 0.5 - exact_speed))
+    assert speed_errors[1] < speed_errors[0]
+    assert speed_errors[1] < 0.05 * exact_speed, speed_errors
 
 
 @pytest.mark.parametrize("solver", ["hlle", "hydrostatic-hll"])

@@ -1,0 +1,106 @@
+"""The ``ds.claw`` accessor on xarray Datasets of clawlike runs.
+
+Registered when :mod:`clawlike.output` (or :mod:`clawlike`) is imported.
+
+Examples
+--------
+>>> import clawlike
+>>> ds = clawlike.run("dam-break", nx=50, t_final=0.5, frames=2).to_dataset()
+>>> ds.claw.profile(0.3).time.item()   # the nearest frame
+0.25
+>>> ds.claw.summary["cells"]
+50
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from clawlike.errors import ClawlikeInputError
+
+__all__ = ["ClawAccessor", "FRONT_THRESHOLD"]
+
+#: Thickness [m] above which a cell counts as holding material for the front position.
+FRONT_THRESHOLD = 1e-4
+
+
+@xr.register_dataset_accessor("claw")
+class ClawAccessor:
+    """Helpers for a Dataset from :func:`clawlike.open_run` or ``RunResult.to_dataset()``."""
+
+    def __init__(self, ds: xr.Dataset):
+        self._ds = ds
+
+    def profile(self, t: float) -> xr.Dataset:
+        """The frame nearest to time ``t`` [s] (all variables on x)."""
+        return self._ds.sel(time=t, method="nearest")
+
+    def front_position(self) -> xr.DataArray:
+        """Front position [m] per frame.
+
+        The stored ``front_position`` variable when there is one, otherwise the
+        right edge of the furthest cell where h + b > 1e-4 m (NaN in frames
+        without such a cell).
+        """
+        ds = self._ds
+        if "front_position" in ds:
+            return ds["front_position"]
+        if "h" not in ds:
+            raise ClawlikeInputError("front_position needs a thickness variable h")
+        thickness = ds["h"] + ds["b"] if "b" in ds else ds["h"]
+        material = (thickness > FRONT_THRESHOLD).values
+        right_edges = (ds["x_bnds"].values[:, 1] if "x_bnds" in ds
+                       else ds["x"].values + 0.5 * float(np.diff(ds["x"].values[:2])[0]))
+        front = np.full(material.shape[0], np.nan)
+        for k, row in enumerate(material):
+            cells = np.flatnonzero(row)
+            if cells.size:
+                front[k] = right_edges[cells[-1]]
+        return xr.DataArray(front, coords={"time": ds["time"]}, dims="time",
+                            name="front_position",
+                            attrs={"units": "m", "long_name": "front position: right edge of "
+                                   f"the furthest cell with h + b > {FRONT_THRESHOLD} m"})
+
+    def mass_budget(self) -> xr.Dataset:
+        """Mass per frame, its change since the first frame and the relative change."""
+        ds = self._ds
+        if "mass" in ds:
+            mass = ds["mass"]
+        else:
+            first = ds[ds.attrs.get("state_variables", "h").split()[0]]
+            widths = (ds["x_bnds"][:, 1] - ds["x_bnds"][:, 0]) if "x_bnds" in ds else None
+            mass = (first * widths).sum("x") if widths is not None else first.sum("x")
+        units = mass.attrs.get("units", "1")
+        change = mass - mass.isel(time=0)
+        scale = float(abs(mass.isel(time=0)))
+        relative = change / scale if scale > 0 else change * np.nan
+        return xr.Dataset({
+            "mass": mass.assign_attrs(units=units),
+            "mass_change": change.assign_attrs(units=units, long_name="mass minus initial mass"),
+            "relative_change": relative.assign_attrs(
+                units="1", long_name="(mass - initial mass) / initial mass"),
+        })
+
+    @property
+    def summary(self) -> dict[str, Any]:
+        """The run summary stored in the attributes ({} for an incomplete run)."""
+        attrs = self._ds.attrs
+        if "summary" in attrs:
+            return json.loads(attrs["summary"])
+        return {k[len("summary_"):]: v for k, v in attrs.items() if k.startswith("summary_")}
+
+    def plot(self, times=None, **kwargs):
+        """The standard figure (see :func:`clawlike.plotting.plot_dataset`)."""
+        from clawlike.plotting import plot_dataset
+
+        return plot_dataset(self._ds, times=times, **kwargs)
+
+    def plot_front(self, ax=None):
+        """Front position against time on ``ax`` (a new figure when None); returns the axes."""
+        from clawlike.plotting import plot_front
+
+        return plot_front(self._ds, ax=ax)

@@ -24,6 +24,8 @@ from clawlike.settings import RunSettings  # noqa: E402
 from clawlike.solver import RunResult, Simulation  # noqa: E402
 from clawlike.source_base import SourceContext, SourceTerm  # noqa: E402
 
+import clawlike.accessor  # noqa: E402,F401  (registers the ds.claw accessor)
+
 
 def open_run(path):
     """Open a clawlike netCDF file as a CF-decoded :class:`xarray.Dataset`."""

@@ -53,17 +53,27 @@ class ClawAccessor:
             raise ClawlikeInputError("front_position needs a thickness variable h")
         thickness = ds["h"] + ds["b"] if "b" in ds else ds["h"]
         material = (thickness > FRONT_THRESHOLD).values
-        right_edges = (ds["x_bnds"].values[:, 1] if "x_bnds" in ds
-                       else ds["x"].values + 0.5 * float(np.diff(ds["x"].values[:2])[0]))
+        right_edges = (
+            ds["x_bnds"].values[:, 1]
+            if "x_bnds" in ds
+            else ds["x"].values + 0.5 * float(np.diff(ds["x"].values[:2])[0])
+        )
         front = np.full(material.shape[0], np.nan)
         for k, row in enumerate(material):
             cells = np.flatnonzero(row)
             if cells.size:
                 front[k] = right_edges[cells[-1]]
-        return xr.DataArray(front, coords={"time": ds["time"]}, dims="time",
-                            name="front_position",
-                            attrs={"units": "m", "long_name": "front position: right edge of "
-                                   f"the furthest cell with h + b > {FRONT_THRESHOLD} m"})
+        return xr.DataArray(
+            front,
+            coords={"time": ds["time"]},
+            dims="time",
+            name="front_position",
+            attrs={
+                "units": "m",
+                "long_name": "front position: right edge of "
+                f"the furthest cell with h + b > {FRONT_THRESHOLD} m",
+            },
+        )
 
     def mass_budget(self) -> xr.Dataset:
         """Mass per frame, its change since the first frame and the relative change."""
@@ -78,12 +88,17 @@ class ClawAccessor:
         change = mass - mass.isel(time=0)
         scale = float(abs(mass.isel(time=0)))
         relative = change / scale if scale > 0 else change * np.nan
-        return xr.Dataset({
-            "mass": mass.assign_attrs(units=units),
-            "mass_change": change.assign_attrs(units=units, long_name="mass minus initial mass"),
-            "relative_change": relative.assign_attrs(
-                units="1", long_name="(mass - initial mass) / initial mass"),
-        })
+        return xr.Dataset(
+            {
+                "mass": mass.assign_attrs(units=units),
+                "mass_change": change.assign_attrs(
+                    units=units, long_name="mass minus initial mass"
+                ),
+                "relative_change": relative.assign_attrs(
+                    units="1", long_name="(mass - initial mass) / initial mass"
+                ),
+            }
+        )
 
     @property
     def summary(self) -> dict[str, Any]:
@@ -91,7 +106,7 @@ class ClawAccessor:
         attrs = self._ds.attrs
         if "summary" in attrs:
             return json.loads(attrs["summary"])
-        return {k[len("summary_"):]: v for k, v in attrs.items() if k.startswith("summary_")}
+        return {k[len("summary_") :]: v for k, v in attrs.items() if k.startswith("summary_")}
 
     def plot(self, times=None, **kwargs):
         """The standard figure (see :func:`clawlike.plotting.plot_dataset`)."""

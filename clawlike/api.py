@@ -87,6 +87,9 @@ def configure(problem: str | type[Problem] | Problem, values: Mapping[str, Any] 
         params, settings = split_values(cls, values)
         instance = cls.from_mapping(params)
     defaults = {k: v for k, v in instance.defaults.items() if k in RunSettings.names()}
+    for given, other in (("nx", "dx"), ("dx", "nx")):
+        if settings.get(given) is not None:
+            defaults.pop(other, None)  # a user's nx replaces a default dx, and vice versa
     return instance, RunSettings(**{**defaults, **settings})
 
 

@@ -143,7 +143,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     sim = Simulation(problem, settings)
     progress = not args.quiet and not args.json
-    history = "clawlike " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    history = "clawlike " + " ".join(shlex.quote(a) for a in args.argv)
     if args.output:
         from clawlike.output import RunInterrupted, run_to_file
 
@@ -246,7 +246,9 @@ EXTRA_COMMANDS: dict[str, str] = {"convergence": "clawlike.convergence"}
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``clawlike`` console script."""
     try:
+        argv = list(sys.argv[1:] if argv is None else argv)
         args = build_parser().parse_args(argv)
+        args.argv = argv
         return int(args.func(args) or 0)
     except ClawlikeInputError as exc:
         print(f"clawlike: error: {exc}", file=sys.stderr)

@@ -138,3 +138,94 @@ def mangeney_front(t: float, h0: float, theta_deg: float, delta_deg: float, g: f
     theta, delta = math.radians(theta_deg), math.radians(delta_deg)
     m = g * math.sin(theta) - g * math.cos(theta) * math.tan(delta)
     return 2.0 * math.sqrt(g * math.cos(theta) * h0) * t + 0.5 * m * t * t
+
+
+def _wave_function(h: float, h_k: float, g: float) -> float:
+    """Toro's f_K(h): velocity jump across a rarefaction (h <= h_K) or a shock (h > h_K)."""
+    if h <= h_k:
+        return 2.0 * (math.sqrt(g * h) - math.sqrt(g * h_k))
+    return (h - h_k) * math.sqrt(0.5 * g * (h + h_k) / (h * h_k))
+
+
+def shallow_water_riemann(x: np.ndarray, t: float, h_left: float, u_left: float,
+                          h_right: float, u_right: float, g: float,
+                          x0: float = 0.0) -> np.ndarray:
+    """Exact solution of the shallow-water Riemann problem, dry states and vacuum included.
+
+    Notes
+    -----
+    The middle depth h* is the root of f_L(h) + f_R(h) + u_R − u_L = 0 with
+    f_K(h) = 2(√(gh) − √(gh_K)) for h <= h_K (rarefaction) and
+    f_K(h) = (h − h_K) √(g (h + h_K) / (2 h h_K)) for h > h_K (shock), and
+    u* = (u_L + u_R)/2 + (f_R(h*) − f_L(h*))/2. A vacuum forms when
+    u_R − u_L >= 2(c_L + c_R) (Toro 2001, Shock-Capturing Methods for
+    Free-Surface Shallow Flows, ch. 5).
+
+    Returns ndarray, shape (2, n): h [m] and hu [m2 s-1].
+
+    >>> q = shallow_water_riemann(np.array([0.0]), 1.0, 1.0, -1.9, 1.0, 1.9, 1.0)
+    >>> round(float(q[0, 0]), 6)   # ((2c - u0) / 2)^2 / g with c = 1, u0 = 1.9
+    0.0025
+    """
+    x = np.asarray(x, dtype=float)
+    h = np.where(x < x0, h_left, h_right).astype(float)
+    u = np.where(x < x0, u_left, u_right).astype(float)
+    if t <= 0:
+        return np.array([h, h * u])
+    xi = (x - x0) / t
+    c_l, c_r = math.sqrt(g * h_left), math.sqrt(g * h_right)
+    if h_left == 0.0 or h_right == 0.0 or u_right - u_left >= 2.0 * (c_l + c_r):
+        return _riemann_with_dry_middle(xi, h_left, u_left, h_right, u_right, g)
+
+    def mismatch(depth):
+        return (_wave_function(depth, h_left, g) + _wave_function(depth, h_right, g)
+                + u_right - u_left)
+
+    upper = max(h_left, h_right)
+    while mismatch(upper) < 0:
+        upper *= 2.0
+    h_star = brentq(mismatch, 1e-300, upper, xtol=1e-15, rtol=1e-15, maxiter=500)
+    u_star = 0.5 * (u_left + u_right) + 0.5 * (_wave_function(h_star, h_right, g)
+                                               - _wave_function(h_star, h_left, g))
+    c_star = math.sqrt(g * h_star)
+    h_out, u_out = np.full_like(xi, h_star), np.full_like(xi, u_star)
+    # left wave
+    if h_star > h_left:
+        speed = u_left - c_l * math.sqrt(0.5 * (h_star + h_left) * h_star / h_left**2)
+        left = xi < speed
+    else:
+        head, tail = u_left - c_l, u_star - c_star
+        left = xi < head
+        fan = (xi >= head) & (xi < tail)
+        c = (u_left + 2.0 * c_l - xi[fan]) / 3.0
+        h_out[fan], u_out[fan] = c * c / g, (u_left + 2.0 * c_l + 2.0 * xi[fan]) / 3.0
+    h_out[left], u_out[left] = h_left, u_left
+    # right wave
+    if h_star > h_right:
+        speed = u_right + c_r * math.sqrt(0.5 * (h_star + h_right) * h_star / h_right**2)
+        right = xi > speed
+    else:
+        head, tail = u_right + c_r, u_star + c_star
+        right = xi > head
+        fan = (xi <= head) & (xi > tail)
+        c = (-u_right + 2.0 * c_r + xi[fan]) / 3.0
+        h_out[fan], u_out[fan] = c * c / g, (u_right - 2.0 * c_r + 2.0 * xi[fan]) / 3.0
+    h_out[right], u_out[right] = h_right, u_right
+    return np.array([h_out, h_out * u_out])
+
+
+def _riemann_with_dry_middle(xi, h_left, u_left, h_right, u_right, g):
+    """Both rarefactions run into a dry region (a dry side, or a vacuum forms)."""
+    c_l, c_r = math.sqrt(g * h_left), math.sqrt(g * h_right)
+    h, u = np.zeros_like(xi), np.zeros_like(xi)
+    if h_left > 0:
+        left, fan = xi < u_left - c_l, (xi >= u_left - c_l) & (xi < u_left + 2.0 * c_l)
+        c = (u_left + 2.0 * c_l - xi[fan]) / 3.0
+        h[left], u[left] = h_left, u_left
+        h[fan], u[fan] = c * c / g, (u_left + 2.0 * c_l + 2.0 * xi[fan]) / 3.0
+    if h_right > 0:
+        right, fan = xi > u_right + c_r, (xi <= u_right + c_r) & (xi > u_right - 2.0 * c_r)
+        c = (-u_right + 2.0 * c_r + xi[fan]) / 3.0
+        h[right], u[right] = h_right, u_right
+        h[fan], u[fan] = c * c / g, (u_right - 2.0 * c_r + 2.0 * xi[fan]) / 3.0
+    return np.array([h, h * u])

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -67,15 +68,19 @@ class Grid:
         """Cell width [m]."""
         return (self.upper - self.lower) / self.num_cells
 
-    @property
+    @cached_property
     def edges(self) -> np.ndarray:
-        """Cell edges, shape (num_cells + 1,) [m]."""
-        return self.lower + self.dx * np.arange(self.num_cells + 1)
+        """Cell edges, shape (num_cells + 1,) [m] (read-only)."""
+        edges = self.lower + self.dx * np.arange(self.num_cells + 1)
+        edges.flags.writeable = False
+        return edges
 
-    @property
+    @cached_property
     def centers(self) -> np.ndarray:
-        """Cell centres, shape (num_cells,) [m]."""
-        return self.lower + self.dx * (np.arange(self.num_cells) + 0.5)
+        """Cell centres, shape (num_cells,) [m] (read-only)."""
+        centers = self.lower + self.dx * (np.arange(self.num_cells) + 0.5)
+        centers.flags.writeable = False
+        return centers
 
     @property
     def interior(self) -> slice:

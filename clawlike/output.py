@@ -47,8 +47,14 @@ from clawlike import __version__
 from clawlike.errors import ClawlikeInputError, NonFiniteStateError
 
 __all__ = [
-    "RunInterrupted", "configuration_text", "configuration_from_file", "describe_file",
-    "open_run", "result_to_dataset", "run_to_file", "partial_path",
+    "RunInterrupted",
+    "configuration_text",
+    "configuration_from_file",
+    "describe_file",
+    "open_run",
+    "result_to_dataset",
+    "run_to_file",
+    "partial_path",
 ]
 
 FILE_FORMAT = "NETCDF3_64BIT_OFFSET"
@@ -57,8 +63,20 @@ PARTIAL_SUFFIX = ".partial"
 COMPLETE_SUFFIX = ".complete.tmp"
 DRY_TOLERANCE = 1e-6  # m: u = 0 where h <= this (MODEL.md §5)
 CONVENTIONS = "CF-1.11"
-REFERENCE = ("LeVeque, R. J. (2002), Finite Volume Methods for Hyperbolic Problems, "
-             "Cambridge University Press")
+#: Simulated time has no leap seconds; stored as seconds since the epoch = elapsed seconds.
+TIME_ATTRS = {
+    "standard_name": "time",
+    "long_name": "elapsed simulated time",
+    "units": TIME_UNITS,
+    "calendar": "standard",
+    "units_metadata": "leap_seconds: none",
+    "axis": "T",
+}
+X_ATTRS = {"long_name": "cell centre position along the channel", "units": "m", "bounds": "x_bnds"}
+REFERENCE = (
+    "LeVeque, R. J. (2002), Finite Volume Methods for Hyperbolic Problems, "
+    "Cambridge University Press"
+)
 
 #: units, long_name and CF standard_name (None: the CF table has no fitting name; a
 #: flowing granular layer is not "flood water", so h has none) of the usual fields.
@@ -108,11 +126,16 @@ def _toml_value(value: Any) -> str:
 
 def configuration_text(problem: Any, settings: Any) -> str:
     """The complete configuration of a run as TOML (readable by ``--config`` too)."""
-    lines = ["# clawlike configuration; re-run with `clawlike run --from FILE.nc`",
-             f"problem = {_toml_value(problem.name)}", "", "[parameters]"]
+    lines = [
+        "# clawlike configuration; re-run with `clawlike run --from FILE.nc`",
+        f"problem = {_toml_value(problem.name)}",
+        "",
+        "[parameters]",
+    ]
     lines += [f"{k} = {_toml_value(v)}" for k, v in problem.parameters().items()]
     lines += ["", "[settings]"]
-    lines += [f"{k} = {_toml_value(v)}" for k, v in settings.as_dict().items()]
+    # TOML has no null: a setting left unset (None) is omitted, and read back as None
+    lines += [f"{k} = {_toml_value(v)}" for k, v in settings.as_dict().items() if v is not None]
     return "\n".join(lines) + "\n"
 
 
@@ -130,8 +153,11 @@ def configuration_from_file(path: str | Path) -> tuple[str, dict[str, Any]]:
     """``(problem_name, values)`` stored in a clawlike file, for :func:`clawlike.api.configure`."""
     with _open_checked(path) as nc:
         data = _parse_configuration(nc.getncattr("configuration"), str(path))
-    values = {**data.get("parameters", {}), **data.get("settings", {})}
-    return data["problem"], values
+    from clawlike.settings import RunSettings
+
+    settings = data.get("settings", {})
+    unset = {name: None for name in RunSettings.names() if name not in settings}
+    return data["problem"], {**data.get("parameters", {}), **unset, **settings}
 
 
 # -- what goes into a file ----------------------------------------------------------------------
@@ -141,8 +167,7 @@ def _is_shallow_water(components: tuple[str, ...]) -> bool:
 
 def _aux_variable_names(components, aux_components, num_aux: int) -> list[str]:
     """Variable names of the aux rows: row 0 is ``b`` for shallow water."""
-    names = [aux_components[k] if k < len(aux_components) else f"aux{k}"
-             for k in range(num_aux)]
+    names = [aux_components[k] if k < len(aux_components) else f"aux{k}" for k in range(num_aux)]
     if num_aux and _is_shallow_water(components):
         names[0] = "b"
     taken = set(components)
@@ -154,8 +179,12 @@ def _aux_variable_names(components, aux_components, num_aux: int) -> list[str]:
     return names
 
 
-def _frame_fields(components, aux_names, q: np.ndarray, aux: np.ndarray,
-                  ) -> dict[str, np.ndarray]:
+def _frame_fields(
+    components,
+    aux_names,
+    q: np.ndarray,
+    aux: np.ndarray,
+) -> dict[str, np.ndarray]:
     """Every (x)-field of one frame: components, aux rows, and u, b, surface for shallow water."""
     fields = {name: q[k] for k, name in enumerate(components)}
     fields.update({name: aux[k] for k, name in enumerate(aux_names)})
@@ -188,13 +217,17 @@ def _attribute_value(value: Any) -> Any:
     return str(value)
 
 
-def _global_attributes(problem: Any, settings: Any, solver_name: str, history: str,
-                       ) -> dict[str, Any]:
+def _global_attributes(
+    problem: Any,
+    settings: Any,
+    solver_name: str,
+    history: str,
+) -> dict[str, Any]:
     refs = "; ".join(r for r in (problem.references, REFERENCE) if r)
     attrs: dict[str, Any] = {
         "Conventions": CONVENTIONS,
-        "title": f"clawlike run of {problem.name}" + (f": {problem.title}" if problem.title
-                                                      else ""),
+        "title": f"clawlike run of {problem.name}"
+        + (f": {problem.title}" if problem.title else ""),
         "source": f"clawlike {__version__}",
         "history": history,
         "references": refs,
@@ -203,7 +236,13 @@ def _global_attributes(problem: Any, settings: Any, solver_name: str, history: s
         "solver": solver_name,
     }
     attrs.update({f"param_{k}": _attribute_value(v) for k, v in problem.parameters().items()})
-    attrs.update({f"setting_{k}": _attribute_value(v) for k, v in settings.as_dict().items()})
+    attrs.update(
+        {
+            f"setting_{k}": _attribute_value(v)
+            for k, v in settings.as_dict().items()
+            if v is not None
+        }
+    )
     attrs["configuration"] = configuration_text(problem, settings)
     return attrs
 
@@ -237,11 +276,15 @@ class _Layout:
     @classmethod
     def build(cls, problem, components, aux_names, diagnostics: Mapping[str, tuple]):
         num_aux = len(aux_names)
-        fields = _frame_fields(components, aux_names, np.zeros((len(components), 1)),
-                               np.zeros((num_aux, 1)))
+        fields = _frame_fields(
+            components, aux_names, np.zeros((len(components), 1)), np.zeros((num_aux, 1))
+        )
         rows = [(name, *_field_metadata(name, problem)) for name in fields]
-        diag = [(name, units, long_name) for name, (_, units, long_name) in diagnostics.items()
-                if name not in fields]
+        diag = [
+            (name, units, long_name)
+            for name, (_, units, long_name) in diagnostics.items()
+            if name not in fields
+        ]
         return cls(tuple(components), list(aux_names), rows, diag)
 
 
@@ -249,8 +292,7 @@ def _sim_layout(sim) -> _Layout:
     num_aux = sim.auxbc.shape[0]
     aux_components = tuple(getattr(sim.rp, "aux_components", ()))
     aux_names = _aux_variable_names(tuple(sim.rp.components), aux_components, num_aux)
-    return _Layout.build(sim.problem, tuple(sim.rp.components), aux_names,
-                         sim.frame_diagnostics())
+    return _Layout.build(sim.problem, tuple(sim.rp.components), aux_names, sim.frame_diagnostics())
 
 
 # -- the frame writer -------------------------------------------------------------------------
@@ -269,8 +311,15 @@ def _checkpoint_json(sim, wall_time: float) -> str:
 class _FrameFile:
     """A clawlike netCDF file open for writing frames."""
 
-    def __init__(self, path: Path, layout: _Layout, grid, attrs: Mapping[str, Any],
-                 strlen: int, append: bool = False):
+    def __init__(
+        self,
+        path: Path,
+        layout: _Layout,
+        grid,
+        attrs: Mapping[str, Any],
+        strlen: int,
+        append: bool = False,
+    ):
         import netCDF4
 
         self.path, self.layout = path, layout
@@ -286,11 +335,9 @@ class _FrameFile:
         nc.createDimension("nv", 2)
         nc.createDimension("checkpoint_strlen", strlen)
         time = nc.createVariable("time", "f8", ("time",), fill_value=False)
-        time.setncatts({"standard_name": "time", "long_name": "elapsed simulated time",
-                        "units": TIME_UNITS, "calendar": "standard", "axis": "T"})
+        time.setncatts(TIME_ATTRS)
         x = nc.createVariable("x", "f8", ("x",), fill_value=False)
-        x.setncatts({"long_name": "cell centre position along the channel", "units": "m",
-                     "axis": "X", "bounds": "x_bnds"})
+        x.setncatts(X_ATTRS)
         bounds = nc.createVariable("x_bnds", "f8", ("x", "nv"), fill_value=False)
         x[:] = grid.centers
         edges = grid.lower + grid.dx * np.arange(grid.num_cells + 1)
@@ -304,12 +351,20 @@ class _FrameFile:
             var = nc.createVariable(name, "f8", ("time",), fill_value=False)
             var.setncatts({"units": units, "long_name": long_name})
         state = nc.createVariable("checkpoint", "S1", ("time", "checkpoint_strlen"))
-        state.long_name = ("solver checkpoint after this frame, JSON (t, dt_next, steps, "
-                           "rejected, frame_index, window, memory, budget, monitor, crc32)")
+        state.long_name = (
+            "solver checkpoint after this frame, JSON (t, dt_next, steps, "
+            "rejected, frame_index, window, memory, budget, monitor, crc32)"
+        )
         nc.sync()
 
-    def write(self, index: int, time: float, fields: Mapping[str, np.ndarray],
-              diagnostics: Mapping[str, float], checkpoint: str) -> None:
+    def write(
+        self,
+        index: int,
+        time: float,
+        fields: Mapping[str, np.ndarray],
+        diagnostics: Mapping[str, float],
+        checkpoint: str,
+    ) -> None:
         """Write frame ``index``: data, sync, then its checkpoint, sync."""
         import netCDF4
 
@@ -322,8 +377,9 @@ class _FrameFile:
         nc.sync()
         raw = checkpoint.encode()
         if len(raw) > self.strlen:
-            raise RuntimeError(f"checkpoint of {len(raw)} bytes exceeds the {self.strlen} "
-                               "reserved in the file")
+            raise RuntimeError(
+                f"checkpoint of {len(raw)} bytes exceeds the {self.strlen} reserved in the file"
+            )
         nc["checkpoint"][index, :] = netCDF4.stringtochar(np.array([raw], f"S{self.strlen}"))
         nc.sync()
 
@@ -355,8 +411,9 @@ def _open_checked(path: str | Path) -> Iterator[Any]:
     except OSError as exc:
         raise ClawlikeInputError(f"cannot read {path}: {exc} (damaged or truncated?)") from None
     try:
-        if "configuration" not in nc.ncattrs() or not str(
-                getattr(nc, "source", "")).startswith("clawlike"):
+        if "configuration" not in nc.ncattrs() or not str(getattr(nc, "source", "")).startswith(
+            "clawlike"
+        ):
             raise ClawlikeInputError(f"{path} is a netCDF file but was not written by clawlike")
         nc.set_auto_mask(False)
         yield nc
@@ -414,7 +471,9 @@ def open_run(path: str | Path):
     with _open_checked(path):
         pass
     try:
-        with xr.open_dataset(path, decode_times=False, drop_variables=["checkpoint"]) as ds:
+        with xr.open_dataset(
+            path, decode_times=False, decode_coords="all", drop_variables=["checkpoint"]
+        ) as ds:
             ds = ds.load()
     except (OSError, ValueError) as exc:
         raise ClawlikeInputError(f"cannot read {path}: {exc}") from None
@@ -431,8 +490,10 @@ def result_to_dataset(result) -> Any:
     aux_names = _aux_variable_names(result.components, result.aux_components, num_aux)
     diag0 = {k: (v[0][0], v[1], v[2]) for k, v in result.diagnostics.items()}
     layout = _Layout.build(result.problem, result.components, aux_names, diag0)
-    frames = [_frame_fields(result.components, aux_names, q, aux)
-              for q, aux in zip(result.frames_q, result.frames_aux, strict=True)]
+    frames = [
+        _frame_fields(result.components, aux_names, q, aux)
+        for q, aux in zip(result.frames_q, result.frames_aux, strict=True)
+    ]
     grid = result.grid
     edges = grid.lower + grid.dx * np.arange(grid.num_cells + 1)
     data = {}
@@ -442,26 +503,35 @@ def result_to_dataset(result) -> Any:
             attrs["standard_name"] = standard_name
         data[name] = (("time", "x"), np.array([f[name] for f in frames]), attrs)
     for name, units, long_name in layout.diagnostics:
-        data[name] = (("time",), np.asarray(result.diagnostics[name][0], dtype=float),
-                      {"units": units, "long_name": long_name})
-    data["x_bnds"] = (("x", "nv"), np.stack([edges[:-1], edges[1:]], axis=1))
+        data[name] = (
+            ("time",),
+            np.asarray(result.diagnostics[name][0], dtype=float),
+            {"units": units, "long_name": long_name},
+        )
     coords = {
-        "time": ("time", np.asarray(result.times, dtype=float),
-                 {"standard_name": "time", "long_name": "elapsed simulated time",
-                  "units": TIME_UNITS, "calendar": "standard", "axis": "T"}),
-        "x": ("x", grid.centers, {"long_name": "cell centre position along the channel",
-                                  "units": "m", "axis": "X", "bounds": "x_bnds"}),
+        "time": ("time", np.asarray(result.times, dtype=float), dict(TIME_ATTRS)),
+        # as open_run decodes it: the bounds link moves from the attributes to the encoding
+        "x": ("x", grid.centers, {k: v for k, v in X_ATTRS.items() if k != "bounds"}),
+        "x_bnds": (("x", "nv"), np.stack([edges[:-1], edges[1:]], axis=1)),
     }
-    attrs = _global_attributes(result.problem, result.settings, result.solver_name,
-                               history="in memory (clawlike.output.result_to_dataset)")
+    attrs = _global_attributes(
+        result.problem,
+        result.settings,
+        result.solver_name,
+        history="in memory (clawlike.output.result_to_dataset)",
+    )
     attrs.update(_layout_attributes(layout))
     attrs.update(_summary_attributes(result.summary))
-    return xr.Dataset(data, coords=coords, attrs=attrs)
+    ds = xr.Dataset(data, coords=coords, attrs=attrs)
+    ds["x"].encoding["bounds"] = "x_bnds"
+    return ds
 
 
 def _layout_attributes(layout: _Layout) -> dict[str, str]:
-    return {"state_variables": " ".join(layout.components),
-            "aux_variables": " ".join(layout.aux_names)}
+    return {
+        "state_variables": " ".join(layout.components),
+        "aux_variables": " ".join(layout.aux_names),
+    }
 
 
 def describe_file(path: str | Path, as_json: bool = False) -> str:
@@ -470,22 +540,33 @@ def describe_file(path: str | Path, as_json: bool = False) -> str:
         attrs = {k: nc.getncattr(k) for k in nc.ncattrs()}
         times = nc["time"][:]
         config = _parse_configuration(attrs["configuration"], str(path))
-        variables = {name: {"units": getattr(var, "units", ""),
-                            "long_name": getattr(var, "long_name", ""),
-                            "dims": list(var.dimensions)}
-                     for name, var in nc.variables.items()
-                     if name not in ("time", "x", "x_bnds", "checkpoint")}
-        complete = len(_read_checkpoints(nc)) and all(s is not None
-                                                      for s in _read_checkpoints(nc))
+        variables = {
+            name: {
+                "units": getattr(var, "units", ""),
+                "long_name": getattr(var, "long_name", ""),
+                "dims": list(var.dimensions),
+            }
+            for name, var in nc.variables.items()
+            if name not in ("time", "x", "x_bnds", "checkpoint")
+        }
+        complete = len(_read_checkpoints(nc)) and all(s is not None for s in _read_checkpoints(nc))
         num_cells = len(nc.dimensions["x"])
     summary = json.loads(attrs["summary"]) if "summary" in attrs else None
-    info = {"file": str(path), "problem": config["problem"], "title": attrs.get("title", ""),
-            "solver": attrs.get("solver", ""), "parameters": config.get("parameters", {}),
-            "settings": config.get("settings", {}), "frames": int(times.size),
-            "cells": num_cells,
-            "time_range_s": [float(times[0]), float(times[-1])] if times.size else [],
-            "variables": variables, "complete": bool(complete and summary is not None),
-            "history": attrs.get("history", ""), "summary": summary}
+    info = {
+        "file": str(path),
+        "problem": config["problem"],
+        "title": attrs.get("title", ""),
+        "solver": attrs.get("solver", ""),
+        "parameters": config.get("parameters", {}),
+        "settings": config.get("settings", {}),
+        "frames": int(times.size),
+        "cells": num_cells,
+        "time_range_s": [float(times[0]), float(times[-1])] if times.size else [],
+        "variables": variables,
+        "complete": bool(complete and summary is not None),
+        "history": attrs.get("history", ""),
+        "summary": summary,
+    }
     if as_json:
         return json.dumps(info, default=_json_scalar)
     return _describe_text(info)
@@ -496,18 +577,22 @@ def _describe_text(info: dict[str, Any]) -> str:
         return f"{value:.6g}" if isinstance(value, float) else str(value)
 
     span = info["time_range_s"]
-    lines = [f"{info['file']}: {info['title']}",
-             f"  problem    {info['problem']}", f"  solver     {info['solver']}",
-             f"  frames     {info['frames']}" + (f"  t = {span[0]:.6g} .. {span[1]:.6g} s"
-                                                 if span else ""),
-             f"  cells      {info['cells']}",
-             "  status     " + ("complete" if info["complete"] else "incomplete (partial run)"),
-             "  parameters " + ", ".join(f"{k}={fmt(v)}" for k, v in info["parameters"].items()),
-             "  settings   " + ", ".join(f"{k}={fmt(v)}" for k, v in info["settings"].items()),
-             "  variables"]
+    lines = [
+        f"{info['file']}: {info['title']}",
+        f"  problem    {info['problem']}",
+        f"  solver     {info['solver']}",
+        f"  frames     {info['frames']}"
+        + (f"  t = {span[0]:.6g} .. {span[1]:.6g} s" if span else ""),
+        f"  cells      {info['cells']}",
+        "  status     " + ("complete" if info["complete"] else "incomplete (partial run)"),
+        "  parameters " + ", ".join(f"{k}={fmt(v)}" for k, v in info["parameters"].items()),
+        "  settings   " + ", ".join(f"{k}={fmt(v)}" for k, v in info["settings"].items()),
+        "  variables",
+    ]
     for name, meta in info["variables"].items():
-        lines.append(f"    {name:<16} ({', '.join(meta['dims'])}) [{meta['units']}] "
-                     f"{meta['long_name']}")
+        lines.append(
+            f"    {name:<16} ({', '.join(meta['dims'])}) [{meta['units']}] {meta['long_name']}"
+        )
     if info["summary"]:
         lines.append("  summary")
         width = max(len(k) for k in info["summary"])
@@ -573,7 +658,8 @@ def _resume_point(partial: Path, config: str) -> tuple[list[dict], str]:
             if not _same_configuration(nc.getncattr("configuration"), config):
                 raise ClawlikeInputError(
                     f"{partial} holds a different configuration than the one requested; "
-                    "repeat the original arguments, or drop --resume and add --overwrite")
+                    "repeat the original arguments, or drop --resume and add --overwrite"
+                )
             return _complete_frames(nc), nc.getncattr("history")
     except ClawlikeInputError as exc:
         if "different configuration" in str(exc):
@@ -589,12 +675,21 @@ def _check_target(target: Path, partial: Path, overwrite: bool, resume: bool) ->
     if target.exists() and not overwrite:
         raise ClawlikeInputError(f"{target} exists; add --overwrite to replace it")
     if partial.exists() and not resume and not overwrite:
-        raise ClawlikeInputError(f"{partial} holds an interrupted run: add --resume to "
-                                 "continue it, or --overwrite to start again")
+        raise ClawlikeInputError(
+            f"{partial} holds an interrupted run: add --resume to "
+            "continue it, or --overwrite to start again"
+        )
 
 
-def run_to_file(sim, path: str | Path, *, history: str = "", overwrite: bool = False,
-                resume: bool = False, progress: bool = False):
+def run_to_file(
+    sim,
+    path: str | Path,
+    *,
+    history: str = "",
+    overwrite: bool = False,
+    resume: bool = False,
+    progress: bool = False,
+):
     """Run ``sim`` writing every frame to the CF-netCDF file ``path``; return the RunResult.
 
     Parameters
@@ -628,8 +723,9 @@ def run_to_file(sim, path: str | Path, *, history: str = "", overwrite: bool = F
         if finished is not None:
             return finished
     _check_target(target, partial, overwrite, resume)
-    frames, old_history = _resume_point(partial, config) if resume and partial.exists() \
-        else ([], "")
+    frames, old_history = (
+        _resume_point(partial, config) if resume and partial.exists() else ([], "")
+    )
     layout = _sim_layout(sim)
     stamp = f"{_now()}: {history or 'clawlike.output.run_to_file'}"
     if frames:
@@ -639,13 +735,28 @@ def run_to_file(sim, path: str | Path, *, history: str = "", overwrite: bool = F
         stamp = f"{old_history}\n{stamp} (resumed after frame {start})"
         wall_before = float(frames[start].get("wall_time_s", 0.0))
     else:
-        attrs = {**_global_attributes(sim.problem, sim.settings, sim.solver_name, stamp),
-                 **_layout_attributes(layout)}
+        attrs = {
+            **_global_attributes(sim.problem, sim.settings, sim.solver_name, stamp),
+            **_layout_attributes(layout),
+        }
         strlen = 4096 + 16 * len(_checkpoint_json(sim, 0.0))
         writer = _FrameFile(partial, layout, sim.grid, attrs, strlen)
         wall_before = 0.0
-    result = _run_frames(sim, writer, layout, wall_before, progress, history)
-    result = _finish(sim, result, partial, target, layout, stamp, overwrite, wall_before)
+    with _SignalGuard() as guard:
+        result = _run_frames(sim, writer, guard, layout, wall_before, progress, history)
+        try:
+            with guard.critical():  # a signal now waits until the file is in place
+                result = _finish(
+                    sim, result, partial, target, layout, stamp, overwrite, wall_before
+                )
+        except RunInterrupted as exc:
+            raise RunInterrupted(
+                exc.signum,
+                (
+                    f"interrupted by {signal.Signals(exc.signum).name} while finishing; the run "
+                    f"is complete in {target}"
+                ),
+            ) from None
     return result
 
 
@@ -663,38 +774,48 @@ def _restart_frame(sim, frames: list[dict]) -> int:
     return last
 
 
-def _run_frames(sim, writer: _FrameFile, layout: _Layout, wall_before: float,
-                progress: bool, history: str):
+def _run_frames(
+    sim,
+    writer: _FrameFile,
+    guard: _SignalGuard,
+    layout: _Layout,
+    wall_before: float,
+    progress: bool,
+    history: str,
+):
     import time as _time
 
     wall0 = _time.perf_counter()
-    with _SignalGuard() as guard:
 
-        def on_frame(s) -> None:
-            with guard.critical():
-                fields = _frame_fields(layout.components, layout.aux_names, s.q, s.aux)
-                diags = {k: v[0] for k, v in s.frame_diagnostics().items()}
-                wall = wall_before + _time.perf_counter() - wall0
-                writer.write(s.frame_index - 1, s.t, fields, diags, _checkpoint_json(s, wall))
+    def on_frame(s) -> None:
+        with guard.critical():
+            fields = _frame_fields(layout.components, layout.aux_names, s.q, s.aux)
+            diags = {k: v[0] for k, v in s.frame_diagnostics().items()}
+            wall = wall_before + _time.perf_counter() - wall0
+            writer.write(s.frame_index - 1, s.t, fields, diags, _checkpoint_json(s, wall))
 
-        try:
-            return sim.run(on_frame=on_frame, progress=progress)
-        except RunInterrupted as exc:
-            writer.close()
-            kept = _count_complete(writer.path)
-            command = history or "clawlike run ..."
-            if "--resume" not in command.split():
-                command += " --resume"
-            raise RunInterrupted(exc.signum, (
+    try:
+        return sim.run(on_frame=on_frame, progress=progress)
+    except RunInterrupted as exc:
+        writer.close()
+        kept = _count_complete(writer.path)
+        command = history or "clawlike run ..."
+        if "--resume" not in command.split():
+            command += " --resume"
+        raise RunInterrupted(
+            exc.signum,
+            (
                 f"interrupted by {signal.Signals(exc.signum).name} at t = {sim.t:.6g} s; "
-                f"{kept} complete frames kept in {writer.path}; continue with: {command}"),
-            ) from None
-        except NonFiniteStateError as exc:
-            writer.close()
-            raise NonFiniteStateError(f"{exc}; the frames written so far are in "
-                                      f"{writer.path}") from None
-        finally:
-            writer.close()
+                f"{kept} complete frames kept in {writer.path}; continue with: {command}"
+            ),
+        ) from None
+    except NonFiniteStateError as exc:
+        writer.close()
+        raise NonFiniteStateError(
+            f"{exc}; the frames written so far are in {writer.path}"
+        ) from None
+    finally:
+        writer.close()
 
 
 def _count_complete(path: Path) -> int:
@@ -705,19 +826,32 @@ def _count_complete(path: Path) -> int:
         return 0
 
 
-def _finish(sim, result, partial: Path, target: Path, layout: _Layout, history: str,
-            overwrite: bool, wall_before: float):
+def _finish(
+    sim,
+    result,
+    partial: Path,
+    target: Path,
+    layout: _Layout,
+    history: str,
+    overwrite: bool,
+    wall_before: float,
+):
     """Rebuild the full result from the partial file, write the final file, rename it."""
     with _open_checked(partial) as nc:
         frames = _complete_frames(nc)
-        diagnostics = {name: (np.array(nc[name][: len(frames)], dtype=float), units, long_name)
-                       for name, units, long_name in layout.diagnostics}
+        diagnostics = {
+            name: (np.array(nc[name][: len(frames)], dtype=float), units, long_name)
+            for name, units, long_name in layout.diagnostics
+        }
         attrs = {k: nc.getncattr(k) for k in nc.ncattrs()}
     full = dataclasses.replace(
-        result, times=np.array([f["t"] for f in frames]),
+        result,
+        times=np.array([f["t"] for f in frames]),
         frames_q=np.array([f["q"] for f in frames]),
         frames_aux=np.array([f["aux"] for f in frames]),
-        diagnostics={**result.diagnostics, **diagnostics}, summary=dict(result.summary))
+        diagnostics={**result.diagnostics, **diagnostics},
+        summary=dict(result.summary),
+    )
     if wall_before:
         full.summary["wall_time_s"] = wall_before + result.summary["wall_time_s"]
     full.summary.update(sim.problem.summary(full))
@@ -728,8 +862,7 @@ def _finish(sim, result, partial: Path, target: Path, layout: _Layout, history: 
     writer = _FrameFile(complete, layout, sim.grid, attrs, strlen)
     try:
         for index, frame in enumerate(frames):
-            fields = _frame_fields(layout.components, layout.aux_names, frame["q"],
-                                   frame["aux"])
+            fields = _frame_fields(layout.components, layout.aux_names, frame["q"], frame["aux"])
             diags = {name: values[index] for name, (values, _, _) in diagnostics.items()}
             writer.write(index, frame["t"], fields, diags, json.dumps(_strip(frame)))
     finally:
@@ -760,12 +893,14 @@ def _publish(complete: Path, target: Path, overwrite: bool) -> None:
         try:
             os.link(complete, target)  # fails, atomically, if the target appeared meanwhile
         except FileExistsError:
-            raise ClawlikeInputError(f"{target} appeared during the run; the result is in "
-                                     f"{complete}") from None
+            raise ClawlikeInputError(
+                f"{target} appeared during the run; the result is in {complete}"
+            ) from None
         except OSError:  # no hard links on this file system
             if target.exists():
-                raise ClawlikeInputError(f"{target} appeared during the run; the result is "
-                                         f"in {complete}") from None
+                raise ClawlikeInputError(
+                    f"{target} appeared during the run; the result is in {complete}"
+                ) from None
             os.replace(complete, target)
             return
         complete.unlink()
@@ -782,20 +917,34 @@ def _finished_result(target: Path, sim, config: str):
     try:
         with _open_checked(target) as nc:
             if "summary" not in nc.ncattrs() or not _same_configuration(
-                    nc.getncattr("configuration"), config):
+                nc.getncattr("configuration"), config
+            ):
                 return None
             frames = _complete_frames(nc)
             layout = _sim_layout(sim)
-            diagnostics = {name: (np.array(nc[name][:], dtype=float), units, long_name)
-                           for name, units, long_name in layout.diagnostics}
+            diagnostics = {
+                name: (np.array(nc[name][:], dtype=float), units, long_name)
+                for name, units, long_name in layout.diagnostics
+            }
             summary = json.loads(nc.getncattr("summary"))
     except ClawlikeInputError:
         return None
     from clawlike.solver import RunResult
 
     aux_components = tuple(getattr(sim.rp, "aux_components", ())) or tuple(
-        f"aux{k}" for k in range(sim.auxbc.shape[0]))
-    return RunResult(sim.problem, sim.settings, sim.grid, np.array([f["t"] for f in frames]),
-                     np.array([f["q"] for f in frames]), np.array([f["aux"] for f in frames]),
-                     diagnostics, summary, tuple(sim.rp.components), aux_components,
-                     sim.solver_name, {"budget": dict(frames[-1]["budget"])})
+        f"aux{k}" for k in range(sim.auxbc.shape[0])
+    )
+    return RunResult(
+        sim.problem,
+        sim.settings,
+        sim.grid,
+        np.array([f["t"] for f in frames]),
+        np.array([f["q"] for f in frames]),
+        np.array([f["aux"] for f in frames]),
+        diagnostics,
+        summary,
+        tuple(sim.rp.components),
+        aux_components,
+        sim.solver_name,
+        {"budget": dict(frames[-1]["budget"])},
+    )

@@ -61,15 +61,37 @@ def _draw_shallow(ax, ds, index: int, limits: tuple[float, float]) -> None:
     base = limits[0]
     ax.fill_between(x, base, b, color=DEPOSIT_COLOUR, alpha=0.8, lw=0, label="deposit/bed b")
     wet = h > 1e-6
-    ax.plot(x, np.where(wet, surface, np.nan), color=SURFACE_COLOUR, lw=1.4,
-            label="free surface h + b")
-    ax.plot(x, np.where(wet, h, np.nan), color=THICKNESS_COLOUR, lw=1.0, ls="--",
-            label="flowing thickness h")
+    ax.plot(
+        x, np.where(wet, surface, np.nan), color=SURFACE_COLOUR, lw=1.4, label="free surface h + b"
+    )
+    ax.plot(
+        x,
+        np.where(wet, h, np.nan),
+        color=THICKNESS_COLOUR,
+        lw=1.0,
+        ls="--",
+        label="flowing thickness h",
+    )
     ax.set_ylim(*limits)
-    ax.set_xlim(x[0], x[-1])
-    ax.text(0.99, 0.92, f"t = {float(frame['time']):.3g} s", transform=ax.transAxes,
-            ha="right", va="top")
+    ax.set_xlim(*_material_extent(ds))
+    ax.text(
+        0.99,
+        0.92,
+        f"t = {float(frame['time']):.3g} s",
+        transform=ax.transAxes,
+        ha="right",
+        va="top",
+    )
     ax.set_ylabel("elevation [m]")
+
+
+def _material_extent(ds) -> tuple[float, float]:
+    """x-range to draw: the whole domain, or up to a little beyond the furthest material."""
+    x = ds["x"].values
+    reach = np.nanmax(ds.claw.front_position().values, initial=-np.inf)
+    if not np.isfinite(reach) or reach >= x[-1]:
+        return float(x[0]), float(x[-1])
+    return float(x[0]), float(min(x[-1], x[0] + 1.15 * (reach - x[0])))
 
 
 def _shallow_limits(ds) -> tuple[float, float]:
@@ -95,12 +117,13 @@ def plot_dataset(ds, times: Sequence[float] | None = None, num_snapshots: int = 
     """The standard figure of a run; returns the matplotlib Figure."""
     plt = _pyplot()
     indices = _snapshot_indices(ds, times, num_snapshots)
-    title = ds.attrs.get("title", "clawlike run")
+    title = ds.attrs.get("title", "clawlike run").removeprefix("clawlike run of ")
     if _is_shallow(ds):
         with_front = "front_position" in ds
         rows = len(indices) + int(with_front)
-        fig, axes = plt.subplots(rows, 1, figsize=(7, 1.9 * rows + 0.6), layout="constrained",
-                                 squeeze=False)
+        fig, axes = plt.subplots(
+            rows, 1, figsize=(7, 1.9 * rows + 0.6), layout="constrained", squeeze=False
+        )
         axes = axes[:, 0]
         limits = _shallow_limits(ds)
         for ax, index in zip(axes, indices, strict=False):
@@ -112,19 +135,30 @@ def plot_dataset(ds, times: Sequence[float] | None = None, num_snapshots: int = 
             plot_front(ds, ax=axes[-1])
     else:
         names = ds.attrs.get("state_variables", "").split() or [
-            n for n in ds.data_vars if ds[n].dims == ("time", "x")]
-        fig, axes = plt.subplots(len(names), 1, figsize=(7, 2.4 * len(names) + 0.6),
-                                 layout="constrained", squeeze=False, sharex=True)
+            n for n in ds.data_vars if ds[n].dims == ("time", "x")
+        ]
+        fig, axes = plt.subplots(
+            len(names),
+            1,
+            figsize=(7, 2.4 * len(names) + 0.6),
+            layout="constrained",
+            squeeze=False,
+            sharex=True,
+        )
         colours = plt.cm.viridis(np.linspace(0, 0.9, len(indices)))
         for ax, name in zip(axes[:, 0], names, strict=True):
             for colour, index in zip(colours, indices, strict=True):
-                ax.plot(ds["x"].values, ds[name].isel(time=index).values, color=colour,
-                        label=f"t = {float(ds['time'][index]):.3g} s")
+                ax.plot(
+                    ds["x"].values,
+                    ds[name].isel(time=index).values,
+                    color=colour,
+                    label=f"t = {float(ds['time'][index]):.3g} s",
+                )
             ax.set_ylabel(_label(ds[name]))
             ax.grid(alpha=0.3)
         axes[0, 0].legend(fontsize="small", frameon=False)
         axes[-1, 0].set_xlabel("x [m]")
-    fig.suptitle(title)
+    fig.suptitle(title, fontsize="medium", wrap=True)
     return fig
 
 
@@ -134,13 +168,21 @@ def animate_dataset(ds, path: str | Path, fps: int = 10) -> Path:
     from matplotlib.animation import FuncAnimation, PillowWriter
 
     count = ds.sizes["time"]
-    indices = np.unique(np.linspace(0, count - 1, min(count, MAX_ANIMATION_FRAMES)).round()
-                        ).astype(int)
+    indices = np.unique(np.linspace(0, count - 1, min(count, MAX_ANIMATION_FRAMES)).round()).astype(
+        int
+    )
     shallow = _is_shallow(ds)
-    names = ["h"] if shallow else (ds.attrs.get("state_variables", "").split() or
-                                   [n for n in ds.data_vars if ds[n].dims == ("time", "x")])
-    fig, axes = plt.subplots(1 if shallow else len(names), 1, figsize=(7, 3.2),
-                             layout="constrained", squeeze=False)
+    names = (
+        ["h"]
+        if shallow
+        else (
+            ds.attrs.get("state_variables", "").split()
+            or [n for n in ds.data_vars if ds[n].dims == ("time", "x")]
+        )
+    )
+    fig, axes = plt.subplots(
+        1 if shallow else len(names), 1, figsize=(7, 3.2), layout="constrained", squeeze=False
+    )
     axes = axes[:, 0]
     limits = _shallow_limits(ds) if shallow else None
 
@@ -168,8 +210,9 @@ def animate_dataset(ds, path: str | Path, fps: int = 10) -> Path:
     return path
 
 
-def plot_file(path: str | Path, output: str | Path | None = None,
-              animate: str | Path | None = None) -> list[Path]:
+def plot_file(
+    path: str | Path, output: str | Path | None = None, animate: str | Path | None = None
+) -> list[Path]:
     """Plot a clawlike file: the figure to ``output`` (default: the file's name with
     ``.png``) and, when asked, an animation to ``animate``. Returns the written paths."""
     from clawlike.output import open_run
@@ -183,8 +226,9 @@ def plot_file(path: str | Path, output: str | Path | None = None,
         if animate:
             written.append(animate_dataset(ds, animate))
     except OSError as exc:
-        raise ClawlikeInputError(f"cannot write {exc.filename or figure_path}: "
-                                 f"{exc.strerror}") from None
+        raise ClawlikeInputError(
+            f"cannot write {exc.filename or figure_path}: {exc.strerror}"
+        ) from None
     finally:
         _pyplot().close(fig)
     return written

@@ -36,8 +36,17 @@ from clawlike.sources.granular import (
     lock_weights,
 )
 
-__all__ = ["Mangeney", "ColumnCollapse", "LarrieuCollapse", "SedimentingCollapse",
-           "CollapseMonitor", "H_DRY", "H_FRONT", "PRELAYER", "INITIAL_LAYER"]
+__all__ = [
+    "Mangeney",
+    "ColumnCollapse",
+    "LarrieuCollapse",
+    "SedimentingCollapse",
+    "CollapseMonitor",
+    "H_DRY",
+    "H_FRONT",
+    "PRELAYER",
+    "INITIAL_LAYER",
+]
 
 H_DRY = 1e-6  #: dry tolerance h_dry [m] (MODEL.md §5)
 H_FRONT = 1e-4  #: flowing-layer minimum thickness h_front [m] (MODEL.md §5)
@@ -84,23 +93,29 @@ class Mangeney(Problem):
     """
 
     title = "Granular dam break on an incline (Mangeney et al. 2000)"
-    references = ("Mangeney, Heinrich & Roche (2000), Pure Appl. Geophys. 157, 1081; "
-                  "Savage & Hutter (1989), J. Fluid Mech. 199, 177")
+    references = (
+        "Mangeney, Heinrich & Roche (2000), Pure Appl. Geophys. 157, 1081; "
+        "Savage & Hutter (1989), J. Fluid Mech. 199, 177"
+    )
     defaults = {"solver": "hydrostatic-hll", "nx": 800, "t_final": 3.0, "frames": 6}
 
-    h0: float = parameter(20.0, units="m", help="reservoir thickness", minimum=0.0,
-                          exclusive_minimum=True)
-    theta: float = parameter(30.0, units="degree", help="slope angle θ", minimum=0.0,
-                             maximum=89.0)
-    delta: float = parameter(10.0, units="degree", help="basal friction angle δ (μ = tan δ)",
-                             minimum=0.0, maximum=89.0)
-    g: float = parameter(9.81, units="m s-2", help="gravity", minimum=0.0,
-                         exclusive_minimum=True)
+    h0: float = parameter(
+        20.0, units="m", help="reservoir thickness", minimum=0.0, exclusive_minimum=True
+    )
+    theta: float = parameter(30.0, units="degree", help="slope angle θ", minimum=0.0, maximum=89.0)
+    delta: float = parameter(
+        10.0, units="degree", help="basal friction angle δ (μ = tan δ)", minimum=0.0, maximum=89.0
+    )
+    g: float = parameter(9.81, units="m s-2", help="gravity", minimum=0.0, exclusive_minimum=True)
     lower: float = parameter(-60.0, units="m", help="left end (inside the reservoir)")
     upper: float = parameter(100.0, units="m", help="right end (downslope)")
-    front_threshold: float = parameter(H_FRONT, units="m",
-                                       help="h above which a cell counts for the front",
-                                       minimum=0.0, exclusive_minimum=True)
+    front_threshold: float = parameter(
+        H_FRONT,
+        units="m",
+        help="h above which a cell counts for the front",
+        minimum=0.0,
+        exclusive_minimum=True,
+    )
 
     def validate(self) -> None:
         if not self.lower < 0.0 < self.upper:
@@ -108,7 +123,8 @@ class Mangeney(Problem):
         if self.acceleration <= 0.0:
             raise ClawlikeInputError(
                 f"the exact solution needs tan(delta) < tan(theta) (u > 0 everywhere); got "
-                f"theta={self.theta}, delta={self.delta}")
+                f"theta={self.theta}, delta={self.delta}"
+            )
 
     @property
     def acceleration(self) -> float:
@@ -136,9 +152,16 @@ class Mangeney(Problem):
         if tail < self.lower or front > self.upper:
             raise ClawlikeInputError(
                 f"at t_final={t} s the rarefaction spans [{tail:.4g}, {front:.4g}] m, outside "
-                f"the domain [{self.lower}, {self.upper}]; enlarge lower/upper")
-        return [CoulombFriction(g=self.g, slope=self.theta, mu=math.tan(math.radians(self.delta)),
-                                dry_tolerance=H_DRY)]
+                f"the domain [{self.lower}, {self.upper}]; enlarge lower/upper"
+            )
+        return [
+            CoulombFriction(
+                g=self.g,
+                slope=self.theta,
+                mu=math.tan(math.radians(self.delta)),
+                dry_tolerance=H_DRY,
+            )
+        ]
 
     def active_component(self):
         return (DEPTH, H_DRY)
@@ -154,10 +177,11 @@ class Mangeney(Problem):
         t = result.t
         exact = self.cell_average_exact(result.grid, t)[DEPTH]
         h = result.q[DEPTH]
-        return {"front_position_m": self.front(result.grid, h),
-                "exact_front_position_m": mangeney_front(t, self.h0, self.theta, self.delta,
-                                                         self.g),
-                "l1_error_rel": float(np.abs(h - exact).sum() / exact.sum())}
+        return {
+            "front_position_m": self.front(result.grid, h),
+            "exact_front_position_m": mangeney_front(t, self.h0, self.theta, self.delta, self.g),
+            "l1_error_rel": float(np.abs(h - exact).sum() / exact.sum()),
+        }
 
 
 # -- the column collapses -----------------------------------------------------------------------
@@ -195,20 +219,34 @@ class CollapseMonitor(Monitor):
 
     REST_SPEED = 1e-12  # m/s
 
-    def __init__(self, grid: Grid, initial_front_cell: int, base_mass: float,
-                 rain: RainingColumn, wedge: bool, sedimenting: bool):
+    def __init__(
+        self,
+        grid: Grid,
+        initial_front_cell: int,
+        base_mass: float,
+        rain: RainingColumn,
+        wedge: bool,
+        sedimenting: bool,
+    ):
         self.dx = grid.dx
         self.edges_right = grid.edges[1:]
         self.base_mass = base_mass
         self.rain = rain
         self.wedge = wedge
         self.sedimenting = sedimenting
-        self.memory = {"front_cell": initial_front_cell,
-                       "front_m": float(self.edges_right[initial_front_cell])
-                       if initial_front_cell >= 0 else None,
-                       "front_changes": [[0.0, initial_front_cell]], "wedge_time": None,
-                       "static_time": None, "back_height": None, "min_h": None,
-                       "mass_drift": 0.0, "t": 0.0}
+        self.memory = {
+            "front_cell": initial_front_cell,
+            "front_m": float(self.edges_right[initial_front_cell])
+            if initial_front_cell >= 0
+            else None,
+            "front_changes": [[0.0, initial_front_cell]],
+            "wedge_time": None,
+            "static_time": None,
+            "back_height": None,
+            "min_h": None,
+            "mass_drift": 0.0,
+            "t": 0.0,
+        }
 
     def expected_mass(self, t: float) -> float:
         """h_i x0 + prelayer + rained volume up to t [m²]."""
@@ -258,15 +296,20 @@ class CollapseMonitor(Monitor):
     def summary(self):
         mem = self.memory
         total = max(self.expected_mass(mem["t"]), 1e-300)
+
         def number(value):
             return NAN if value is None else float(value)
 
-        return {"runout_m": number(mem["front_m"]), "front_stop_time_s": self.front_stop_time(),
-                "static_time_s": number(mem["static_time"]),
-                "back_height_m": number(mem["back_height"]),
-                "wedge_time_s": number(mem["wedge_time"]),
-                "rain_time_s": self.rain.rain_time, "min_h_m": number(mem["min_h"]),
-                "mass_drift_max_rel": mem["mass_drift"] / total}
+        return {
+            "runout_m": number(mem["front_m"]),
+            "front_stop_time_s": self.front_stop_time(),
+            "static_time_s": number(mem["static_time"]),
+            "back_height_m": number(mem["back_height"]),
+            "wedge_time_s": number(mem["wedge_time"]),
+            "rain_time_s": self.rain.rain_time,
+            "min_h_m": number(mem["min_h"]),
+            "mass_drift_max_rel": mem["mass_drift"] / total,
+        }
 
 
 @dataclass(frozen=True)
@@ -293,50 +336,88 @@ class ColumnCollapse(Problem):
     :class:`CollapseMonitor`); ``t_final`` is only an upper bound.
     """
 
-    references = ("Doyle, Huppert, Lube, Mader & Sparks (2007), Phys. Fluids 19, 106601; "
-                  "Larrieu, Staron & Hinch (2006), J. Fluid Mech. 554, 259")
-    defaults = {"solver": "hydrostatic-hll", "order": 1, "dx": 1e-3, "t_final": 5.0,
-                "dt_max": 1e-2, "frames": 20}
+    references = (
+        "Doyle, Huppert, Lube, Mader & Sparks (2007), Phys. Fluids 19, 106601; "
+        "Larrieu, Staron & Hinch (2006), J. Fluid Mech. 554, 259"
+    )
+    defaults = {
+        "solver": "hydrostatic-hll",
+        "order": 1,
+        "dx": 1e-3,
+        "t_final": 5.0,
+        "dt_max": 1e-2,
+        "frames": 20,
+    }
 
-    a: float = parameter(7.0, units="1", help="aspect ratio h0/x0 of the column", minimum=0.0,
-                         exclusive_minimum=True)
-    x0: float = parameter(0.09, units="m", help="lock width", minimum=0.0,
-                          exclusive_minimum=True)
+    a: float = parameter(
+        7.0, units="1", help="aspect ratio h0/x0 of the column", minimum=0.0, exclusive_minimum=True
+    )
+    x0: float = parameter(0.09, units="m", help="lock width", minimum=0.0, exclusive_minimum=True)
     mu: float = parameter(0.4, units="1", help="Coulomb friction coefficient tan δ", minimum=0.0)
-    Ls: float = parameter(0.20, units="m s-1", help="sedimentation rate L_s (0: none)",
-                          minimum=0.0)
-    Ls_fall: float = parameter(-1.0, units="m s-1",
-                               help="sedimentation rate while t < t_r; -1 = same as Ls",
-                               minimum=-1.0)
-    wedge: str = parameter("curved", units="", help="static wedge shape",
-                           choices=("curved", "straight", "none"))
-    wedge_angle: float = parameter(61.0, units="degree", help="wedge angle θ_w", minimum=0.0,
-                                   exclusive_minimum=True, maximum=89.0)
-    wedge_curvature: float = parameter(0.25, units="1", help="curved-wedge curvature k_w",
-                                       minimum=0.0)
-    theta: float = parameter(0.0, units="degree", help="channel slope θ (positive downstream)",
-                             minimum=-89.0, maximum=89.0)
-    length: float = parameter(2.0, units="m", help="channel length (outflow at its end)",
-                              minimum=0.0, exclusive_minimum=True)
-    friction: str = parameter("coulomb", units="", help="basal friction law",
-                              choices=("coulomb", "pouliquen"))
-    theta1: float = parameter(21.0, units="degree", help="Pouliquen angle θ1 (μ at rest)",
-                              minimum=0.0, maximum=89.0)
-    theta2: float = parameter(33.0, units="degree", help="Pouliquen angle θ2 (μ fast)",
-                              minimum=0.0, maximum=89.0)
-    L_d: float = parameter(1.0, units="1", help="Pouliquen length L in grain diameters",
-                           minimum=0.0, exclusive_minimum=True)
-    d: float = parameter(3e-4, units="m", help="grain diameter (Pouliquen law)", minimum=0.0,
-                         exclusive_minimum=True)
+    Ls: float = parameter(0.20, units="m s-1", help="sedimentation rate L_s (0: none)", minimum=0.0)
+    Ls_fall: float = parameter(
+        -1.0, units="m s-1", help="sedimentation rate while t < t_r; -1 = same as Ls", minimum=-1.0
+    )
+    wedge: str = parameter(
+        "curved", units="", help="static wedge shape", choices=("curved", "straight", "none")
+    )
+    wedge_angle: float = parameter(
+        61.0,
+        units="degree",
+        help="wedge angle θ_w",
+        minimum=0.0,
+        exclusive_minimum=True,
+        maximum=89.0,
+    )
+    wedge_curvature: float = parameter(
+        0.25, units="1", help="curved-wedge curvature k_w", minimum=0.0
+    )
+    theta: float = parameter(
+        0.0,
+        units="degree",
+        help="channel slope θ (positive downstream)",
+        minimum=-89.0,
+        maximum=89.0,
+    )
+    length: float = parameter(
+        2.0,
+        units="m",
+        help="channel length (outflow at its end)",
+        minimum=0.0,
+        exclusive_minimum=True,
+    )
+    friction: str = parameter(
+        "coulomb", units="", help="basal friction law", choices=("coulomb", "pouliquen")
+    )
+    theta1: float = parameter(
+        21.0, units="degree", help="Pouliquen angle θ1 (μ at rest)", minimum=0.0, maximum=89.0
+    )
+    theta2: float = parameter(
+        33.0, units="degree", help="Pouliquen angle θ2 (μ fast)", minimum=0.0, maximum=89.0
+    )
+    L_d: float = parameter(
+        1.0,
+        units="1",
+        help="Pouliquen length L in grain diameters",
+        minimum=0.0,
+        exclusive_minimum=True,
+    )
+    d: float = parameter(
+        3e-4, units="m", help="grain diameter (Pouliquen law)", minimum=0.0, exclusive_minimum=True
+    )
     rain_momentum: bool = parameter(True, units="", help="rain carries the local velocity")
-    sedimentation_momentum: bool = parameter(True, units="",
-                                             help="sedimenting mass carries the local velocity")
+    sedimentation_momentum: bool = parameter(
+        True, units="", help="sedimenting mass carries the local velocity"
+    )
     wedge_momentum: bool = parameter(True, units="", help="wedge mass carries the local velocity")
-    g: float = parameter(9.81, units="m s-2", help="gravity", minimum=0.0,
-                         exclusive_minimum=True)
-    prelayer: float = parameter(0.0, units="m",
-                                help="stationary prelayer ε outside the lock (1e-8 with fwave)",
-                                minimum=0.0, maximum=H_DRY)
+    g: float = parameter(9.81, units="m s-2", help="gravity", minimum=0.0, exclusive_minimum=True)
+    prelayer: float = parameter(
+        0.0,
+        units="m",
+        help="stationary prelayer ε outside the lock (1e-8 with fwave)",
+        minimum=0.0,
+        maximum=H_DRY,
+    )
 
     def validate(self) -> None:
         if not self.x0 < self.length:
@@ -363,16 +444,25 @@ class ColumnCollapse(Problem):
         return self.Ls if self.Ls_fall < 0 else self.Ls_fall
 
     def rain(self) -> RainingColumn:
-        return RainingColumn(lock_width=self.x0,
-                             rain_depth=max(self.column_height - self.initial_layer, 0.0),
-                             g=self.g, momentum=self.rain_momentum, dry_tolerance=H_DRY)
+        return RainingColumn(
+            lock_width=self.x0,
+            rain_depth=max(self.column_height - self.initial_layer, 0.0),
+            g=self.g,
+            momentum=self.rain_momentum,
+            dry_tolerance=H_DRY,
+        )
 
     def wedge_source(self) -> WedgeRemoval | None:
         if self.wedge == "none":
             return None
-        return WedgeRemoval(lock_width=self.x0, angle=self.wedge_angle, shape=self.wedge,
-                            curvature=self.wedge_curvature, momentum=self.wedge_momentum,
-                            front_threshold=H_FRONT)
+        return WedgeRemoval(
+            lock_width=self.x0,
+            angle=self.wedge_angle,
+            shape=self.wedge,
+            curvature=self.wedge_curvature,
+            momentum=self.wedge_momentum,
+            front_threshold=H_FRONT,
+        )
 
     @property
     def base_mass(self) -> float:
@@ -404,9 +494,15 @@ class ColumnCollapse(Problem):
 
     def friction_source(self):
         if self.friction == "pouliquen":
-            return PouliquenFriction(g=self.g, slope=self.theta, theta1=self.theta1,
-                                     theta2=self.theta2, L_d=self.L_d, d=self.d,
-                                     dry_tolerance=H_DRY)
+            return PouliquenFriction(
+                g=self.g,
+                slope=self.theta,
+                theta1=self.theta1,
+                theta2=self.theta2,
+                L_d=self.L_d,
+                d=self.d,
+                dry_tolerance=H_DRY,
+            )
         if self.mu == 0.0 and self.theta == 0.0:
             return None
         return CoulombFriction(g=self.g, slope=self.theta, mu=self.mu, dry_tolerance=H_DRY)
@@ -416,9 +512,14 @@ class ColumnCollapse(Problem):
         if self.Ls == 0.0 and self.sedimentation_rate_fall == 0.0:
             return wedge
         rain = self.rain()
-        return Sedimentation(rate=self.Ls, rate_fall=self.sedimentation_rate_fall,
-                             fall_time=rain.rain_time, momentum=self.sedimentation_momentum,
-                             wedge=wedge, dry_tolerance=H_DRY)
+        return Sedimentation(
+            rate=self.Ls,
+            rate_fall=self.sedimentation_rate_fall,
+            fall_time=rain.rain_time,
+            momentum=self.sedimentation_momentum,
+            wedge=wedge,
+            dry_tolerance=H_DRY,
+        )
 
     def sources(self, settings):
         order = getattr(settings, "order", 1)
@@ -430,24 +531,37 @@ class ColumnCollapse(Problem):
         q0, aux0 = self.initial_state(grid)
         cells = np.flatnonzero(q0[DEPTH] + aux0[DEPOSIT] > H_FRONT)
         sedimenting = self.Ls > 0.0 or self.sedimentation_rate_fall > 0.0
-        return CollapseMonitor(grid, int(cells[-1]) if cells.size else -1, self.base_mass,
-                               self.rain(), self.wedge != "none", sedimenting)
+        return CollapseMonitor(
+            grid,
+            int(cells[-1]) if cells.size else -1,
+            self.base_mass,
+            self.rain(),
+            self.wedge != "none",
+            sedimenting,
+        )
 
     def frame_diagnostics(self, grid, q, aux):
         total = q[DEPTH] + aux[DEPOSIT]
-        return {"front_position": (front_position(total, grid.edges[1:], H_FRONT), "m",
-                                   "flow front position (h + b > 1e-4 m)"),
-                "total_mass": (float(total.sum() * grid.dx), "m2",
-                               "integral of h + b over the domain"),
-                "back_height": (float(total[0]), "m", "total thickness h + b at the back wall")}
+        return {
+            "front_position": (
+                front_position(total, grid.edges[1:], H_FRONT),
+                "m",
+                "flow front position (h + b > 1e-4 m)",
+            ),
+            "total_mass": (float(total.sum() * grid.dx), "m2", "integral of h + b over the domain"),
+            "back_height": (float(total[0]), "m", "total thickness h + b at the back wall"),
+        }
 
     def summary(self, result):
         budget = result.extra.get("budget", {})
         added, clipped = budget.get("added", 0.0), budget.get("clipped", 0.0)
         expected = self.base_mass + added + clipped
         actual = float((result.q[DEPTH] + result.aux[DEPOSIT]).sum() * result.grid.dx)
-        return {"mass_error_rel": (actual - expected) / expected, "rained_m2": added,
-                "clipped_m2": clipped}
+        return {
+            "mass_error_rel": (actual - expected) / expected,
+            "rained_m2": added,
+            "clipped_m2": clipped,
+        }
 
 
 @register_problem("larrieu-collapse")
@@ -461,10 +575,10 @@ class LarrieuCollapse(ColumnCollapse):
 
     title = "Raining granular column collapse (Larrieu et al. 2006)"
 
-    Ls: float = parameter(0.0, units="m s-1", help="sedimentation rate L_s (0: none)",
-                          minimum=0.0)
-    wedge: str = parameter("none", units="", help="static wedge shape",
-                           choices=("curved", "straight", "none"))
+    Ls: float = parameter(0.0, units="m s-1", help="sedimentation rate L_s (0: none)", minimum=0.0)
+    wedge: str = parameter(
+        "none", units="", help="static wedge shape", choices=("curved", "straight", "none")
+    )
     rain_momentum: bool = parameter(False, units="", help="rain carries the local velocity")
 
 

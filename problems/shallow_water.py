@@ -119,3 +119,48 @@ class LakeAtRest(Problem):
 
     def boundaries(self):
         return Wall(reflect=(1,)), Wall(reflect=(1,))
+
+
+@register_problem("shallow-riemann")
+@dataclass(frozen=True)
+class ShallowRiemann(Problem):
+    """A general shallow-water Riemann problem on a flat bed, with its exact solution.
+
+    Covers shocks, rarefactions, dry states and the formation of a vacuum (a
+    double rarefaction with u_r − u_l >= 2(c_l + c_r)).
+    """
+
+    title = "Shallow-water Riemann problem (exact, dry states and vacuum)"
+    references = "Toro (2001), Shock-Capturing Methods for Free-Surface Shallow Flows, ch. 5"
+    defaults = {"solver": "hlle", "nx": 400, "t_final": 0.5, "limiter": "mc"}
+
+    h_left: float = parameter(1.0, units="m", help="depth left of x0", minimum=0.0)
+    u_left: float = parameter(-1.9, units="m s-1", help="velocity left of x0")
+    h_right: float = parameter(1.0, units="m", help="depth right of x0", minimum=0.0)
+    u_right: float = parameter(1.9, units="m s-1", help="velocity right of x0")
+    g: float = parameter(1.0, units="m s-2", help="gravity", minimum=0.0,
+                         exclusive_minimum=True)
+    half_width: float = parameter(2.0, units="m", help="domain is [-half_width, half_width]",
+                                  minimum=0.0, exclusive_minimum=True)
+
+    def validate(self):
+        if self.h_left == 0 and self.h_right == 0:
+            raise ClawlikeInputError("h_left and h_right cannot both be 0")
+
+    def domain(self):
+        return -self.half_width, self.half_width
+
+    def solver_parameters(self):
+        return {"g": self.g, "dry_tolerance": DRY_TOLERANCE}
+
+    def exact_solution(self, x, t):
+        from clawlike.exact import shallow_water_riemann
+
+        return shallow_water_riemann(x, t, self.h_left, self.u_left, self.h_right,
+                                     self.u_right, self.g)
+
+    def initial_state(self, grid):
+        return self.cell_average_exact(grid, 0.0), np.zeros((1, grid.num_cells))
+
+    def active_component(self):
+        return (0, 0.0) if min(self.h_left, self.h_right) == 0 else None

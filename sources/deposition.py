@@ -27,8 +27,13 @@ from clawlike.errors import ClawlikeInputError
 from clawlike.registry import register_source
 from clawlike.source_base import SourceContext, SourceTerm
 
-__all__ = ["WedgeRemoval", "Sedimentation", "front_position", "wedge_profile",
-           "transfer_to_deposit"]
+__all__ = [
+    "WedgeRemoval",
+    "Sedimentation",
+    "front_position",
+    "wedge_profile",
+    "transfer_to_deposit",
+]
 
 DEPTH, MOMENTUM = 0, 1
 DEPOSIT = 0  # aux index of b
@@ -49,8 +54,9 @@ def front_position(total: np.ndarray, edges_right: np.ndarray, threshold: float)
     return float(edges_right[cells[-1]])
 
 
-def wedge_profile(x: np.ndarray, critical_height: float, wedge_front: float,
-                  curvature: float) -> np.ndarray:
+def wedge_profile(
+    x: np.ndarray, critical_height: float, wedge_front: float, curvature: float
+) -> np.ndarray:
     """Wedge thickness W_s(x) [m] (MODEL.md §3.4), 0 beyond the wedge front.
 
     Parameters
@@ -85,8 +91,12 @@ def wedge_profile(x: np.ndarray, critical_height: float, wedge_front: float,
     return np.where(inside, (wedge_front - x) * np.tan(angle), 0.0)
 
 
-def transfer_to_deposit(q: np.ndarray, aux: np.ndarray, amount: np.ndarray, momentum: bool,
-                        ) -> None:
+def transfer_to_deposit(
+    q: np.ndarray,
+    aux: np.ndarray,
+    amount: np.ndarray,
+    momentum: bool,
+) -> None:
     """Move ``amount`` (≤ h, per cell) from h to b in place.
 
     With ``momentum`` on, u is unchanged (hu scaled by h_new/h); off, hu is
@@ -154,8 +164,9 @@ class WedgeRemoval(SourceTerm):
 
     def __post_init__(self) -> None:
         if self.shape not in WEDGE_SHAPES:
-            raise ClawlikeInputError(f"wedge shape must be one of {', '.join(WEDGE_SHAPES)}, "
-                                     f"got {self.shape!r}")
+            raise ClawlikeInputError(
+                f"wedge shape must be one of {', '.join(WEDGE_SHAPES)}, got {self.shape!r}"
+            )
         if not 0.0 < self.angle < 90.0:
             raise ClawlikeInputError(f"wedge angle must be in (0, 90) degrees, got {self.angle}")
         if not self.lock_width > 0:

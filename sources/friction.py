@@ -152,8 +152,11 @@ class CoulombFriction(SourceTerm):
         wet = h > self.dry_tolerance
         u = np.where(wet, hu / np.where(wet, h, 1.0), 0.0)
         drive, resist = self.drive, self.resist
-        accel = np.where(u != 0.0, drive - resist * np.sign(u),
-                         math.copysign(max(abs(drive) - resist, 0.0), drive))
+        accel = np.where(
+            u != 0.0,
+            drive - resist * np.sign(u),
+            math.copysign(max(abs(drive) - resist, 0.0), drive),
+        )
         out = np.zeros_like(q)
         out[MOMENTUM] = np.where(wet, h * accel, 0.0)
         return out
@@ -216,7 +219,8 @@ class PouliquenFriction(SourceTerm):
         _check_angle("slope", self.slope)
         if not 0.0 <= self.theta1 < self.theta2 < 90.0:
             raise ClawlikeInputError(
-                f"need 0 <= theta1 < theta2 < 90 degrees, got {self.theta1}, {self.theta2}")
+                f"need 0 <= theta1 < theta2 < 90 degrees, got {self.theta1}, {self.theta2}"
+            )
         if not (self.L_d > 0 and self.d > 0 and self.velocity_scale > 0):
             raise ClawlikeInputError("L_d, d and velocity_scale must be positive")
 
@@ -231,8 +235,12 @@ class PouliquenFriction(SourceTerm):
         speed = np.abs(u)
         moving = speed > 0.0
         with np.errstate(divide="ignore", over="ignore"):
-            ratio = POULIQUEN_BETA * hp * np.sqrt(self.g * hp) / (
-                self.L_d * self.d * np.where(moving, speed, 1.0))
+            ratio = (
+                POULIQUEN_BETA
+                * hp
+                * np.sqrt(self.g * hp)
+                / (self.L_d * self.d * np.where(moving, speed, 1.0))
+            )
         return tan1 + (tan2 - tan1) * np.where(moving, np.exp(-ratio), 0.0)
 
     def rhs(self, q: np.ndarray, aux: np.ndarray, t: float) -> np.ndarray:
@@ -244,5 +252,6 @@ class PouliquenFriction(SourceTerm):
         sign = u / np.sqrt(u * u + self.velocity_scale**2)
         out = np.zeros_like(q)
         out[MOMENTUM] = np.where(
-            wet, h * self.g * (math.sin(theta) - mu * math.cos(theta) * sign), 0.0)
+            wet, h * self.g * (math.sin(theta) - mu * math.cos(theta) * sign), 0.0
+        )
         return out

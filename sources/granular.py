@@ -11,8 +11,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-import numpy as np
-
 from clawlike.registry import register_source
 from clawlike.source_base import SourceContext, SourceTerm
 from clawlike.sources.deposition import (
@@ -26,9 +24,17 @@ from clawlike.sources.friction import CoulombFriction, PouliquenFriction, coulom
 from clawlike.sources.rain import RainingColumn, lock_weights
 
 __all__ = [
-    "CoulombFriction", "PouliquenFriction", "RainingColumn", "Sedimentation", "WedgeRemoval",
-    "PositivityClip", "coulomb_velocity_update", "front_position", "lock_weights",
-    "transfer_to_deposit", "wedge_profile",
+    "CoulombFriction",
+    "PouliquenFriction",
+    "RainingColumn",
+    "Sedimentation",
+    "WedgeRemoval",
+    "PositivityClip",
+    "coulomb_velocity_update",
+    "front_position",
+    "lock_weights",
+    "transfer_to_deposit",
+    "wedge_profile",
 ]
 
 DEPTH, MOMENTUM = 0, 1

@@ -18,8 +18,12 @@ __all__ = ["RainingColumn", "lock_weights"]
 DEPTH, MOMENTUM = 0, 1
 
 
-def lock_weights(centers: np.ndarray, dx: float, start: float, width: float,
-                 ) -> tuple[int, int, np.ndarray]:
+def lock_weights(
+    centers: np.ndarray,
+    dx: float,
+    start: float,
+    width: float,
+) -> tuple[int, int, np.ndarray]:
     """Covered fractions of the cells overlapping the lock ``[start, start + width]``.
 
     Parameters
@@ -125,7 +129,11 @@ class RainingColumn(SourceTerm):
         """The lock cells while it rains (so the active window holds them)."""
         if t >= self.rain_time:
             return None
-        lo, hi, _ = lock_weights(grid.centers, grid.dx, self.lock_start, self.lock_width)
+        # cells overlapping [start, start + x0], by arithmetic (no centres array per call)
+        lo = max(0, math.floor((self.lock_start - grid.lower) / grid.dx))
+        hi = min(
+            grid.num_cells, math.ceil((self.lock_start + self.lock_width - grid.lower) / grid.dx)
+        )
         return lo, hi
 
     def step_exact(self, ctx: SourceContext, t: float, dt: float) -> None:

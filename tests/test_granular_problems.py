@@ -1,0 +1,218 @@
+"""The column-collapse problems (MODEL.md §5-8): budgets, positivity, stopping, switches.
+
+Most runs use Δx = 4e-3 m (500 cells, ~400 steps, ~0.1 s); one runs the default Δx = 1e-3 m.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import clawlike
+from clawlike.problems.granular import H_FRONT, LarrieuCollapse, SedimentingCollapse
+from clawlike.sources.granular import (
+    CoulombFriction,
+    PositivityClip,
+    PouliquenFriction,
+    RainingColumn,
+    Sedimentation,
+    WedgeRemoval,
+)
+
+COARSE = 4e-3
+ROUND_OFF = 1e-12
+
+
+def run(dx=COARSE, **values):
+    return clawlike.run("sedimenting-collapse", dx=dx, **values)
+
+
+def _check_budget_positivity_and_stop(result):
+    """h ≥ 0 in every frame and at every step, mass budget to round-off, stopped by itself."""
+    s = result.summary
+    assert result.frames_q[:, 0].min() >= 0.0 and s["min_h_m"] >= 0.0
+    assert abs(s["mass_error_rel"]) < ROUND_OFF
+    assert s["static_time_s"] == s["t_final_s"] < result.settings.t_final
+    assert s["rain_time_s"] < s["static_time_s"]
+
+
+@pytest.fixture(scope="module")
+def default_coarse():
+    return run()
+
+
+@pytest.fixture(scope="module")
+def variants():
+    """Summaries of one-switch variants of the default scene at Δx = 4e-3 m."""
+    cases = {
+        "wedge_none": {"wedge": "none"},
+        "wedge_straight": {"wedge": "straight"},
+        "rain_momentum_off": {"rain_momentum": False},
+        "wedge_momentum_off": {"wedge_momentum": False},
+        "Ls_fall_fast": {"Ls_fall": 0.35},
+        "Ls_fall_slow": {"Ls_fall": 0.1},
+    }
+    return {name: run(**values).summary for name, values in cases.items()}
+
+
+def test_default_scene_coarse_budget_positivity_and_stop(default_coarse):
+    _check_budget_positivity_and_stop(default_coarse)
+    s = default_coarse.summary
+    # analytic mass drift: ∫(h+b) against h_i x0 + x0 g min(t,t_r)²/2 at every step
+    assert s["mass_drift_max_rel"] < ROUND_OFF
+    assert s["rained_m2"] == pytest.approx((7 * 0.09 - 0.009) * 0.09, rel=ROUND_OFF)
+    assert 0.0 < s["wedge_time_s"] < s["rain_time_s"] == pytest.approx(math.sqrt(2 * 0.621 / 9.81))
+    assert s["front_stop_time_s"] <= s["static_time_s"]
+    assert "front_position" in default_coarse.diagnostics
+    assert default_coarse.diagnostics["front_position"][1] == "m"
+    assert default_coarse.diagnostics["front_position"][0][-1] == s["runout_m"]
+
+
+def test_default_scene_at_default_dx_against_lab_scaling():
+    """Δx = 1e-3 m (MODEL.md §6). Lube et al.'s law (x_∞ − x0)/x0 = 1.9 a^(2/3) ≈ 6.95 for
+    a = 7 (MODEL.md §8); the model, at Doyle et al.'s best-match parameters, is within 20 %."""
+    result = clawlike.run("sedimenting-collapse")
+    _check_budget_positivity_and_stop(result)
+    s = result.summary
+    assert s["cells"] == 2000
+    scaled = (s["runout_m"] - 0.09) / 0.09
+    assert scaled == pytest.approx(1.9 * 7 ** (2 / 3), rel=0.2)
+
+
+def test_wedge_time_in_monitor_matches_the_source_event():
+    sim = clawlike.simulation("sedimenting-collapse", dx=COARSE)
+    result = sim.run()
+    (memory,) = [
+        m for src, m in zip(sim.sources, sim.memory, strict=True) if isinstance(src, Sedimentation)
+    ]
+    assert memory["wedge_time"] == result.summary["wedge_time_s"]
+    # MODEL.md §3.4: triggered when h at the wall first reaches h_c; b(0) = W_s(x_0) then
+    assert memory["wedge_front"] > 0.09
+
+
+def test_only_needed_sources_are_built():
+    settings = clawlike.RunSettings(solver="hydrostatic-hll", order=1)
+
+    def kinds(**values):
+        return [type(s) for s in SedimentingCollapse(**values).sources(settings)]
+
+    assert kinds() == [CoulombFriction, RainingColumn, Sedimentation]
+    assert kinds(mu=0.0) == [RainingColumn, Sedimentation]
+    assert kinds(Ls=0.0) == [CoulombFriction, RainingColumn, WedgeRemoval]
+    assert kinds(Ls=0.0, wedge="none") == [CoulombFriction, RainingColumn]
+    assert kinds(friction="pouliquen")[0] is PouliquenFriction
+    assert SedimentingCollapse(wedge="none").sources(settings)[-1].wedge is None
+    assert [
+        type(s)
+        for s in SedimentingCollapse().sources(clawlike.RunSettings(solver="fwave", order=1))
+    ][0] is PositivityClip
+    assert [type(s) for s in SedimentingCollapse().sources(clawlike.RunSettings(order=2))][
+        0
+    ] is PositivityClip
+    larrieu = [type(s) for s in LarrieuCollapse().sources(settings)]
+    assert larrieu == [CoulombFriction, RainingColumn]
+    assert LarrieuCollapse().sources(settings)[1].momentum is False
+
+
+def test_wedge_shapes_change_static_time_and_back_height(default_coarse, variants):
+    """The wedge removes at once the thickest flowing material at the wall, so it leaves a
+    higher back deposit (h_∞ ≥ h_c-ish) and less to sediment: t_∞ shortens. The curved wedge
+    reaches the flow front and removes more than the straight one (to x0): shorter t_∞ still."""
+    s = default_coarse.summary
+    none, straight = variants["wedge_none"], variants["wedge_straight"]
+    assert s["static_time_s"] < straight["static_time_s"] < none["static_time_s"]
+    assert none["back_height_m"] < straight["back_height_m"]
+    assert none["back_height_m"] < s["back_height_m"]
+    assert math.isnan(none["wedge_time_s"])
+
+
+def test_rain_momentum_off_shortens_runout(default_coarse, variants):
+    """Rain without momentum adds mass at u = 0 to the collapsing column (hu unchanged, u
+    drops): less momentum, shorter run-out."""
+    assert variants["rain_momentum_off"]["runout_m"] < default_coarse.summary["runout_m"]
+
+
+def test_sedimentation_momentum_off_lengthens_runout(default_coarse):
+    """Off, the sedimenting mass leaves its momentum in the layer: u = hu/h grows as h thins,
+    so the layer travels further (and thin fast cells make the run take many more steps)."""
+    off = run(sedimentation_momentum=False)
+    _check_budget_positivity_and_stop(off)
+    assert off.summary["runout_m"] > default_coarse.summary["runout_m"]
+
+
+def test_wedge_momentum_off_fast_early_then_shorter_runout(default_coarse, variants):
+    """Off, the layer left after the wedge keeps the wedge's momentum, so it is faster right
+    after t_w; but sedimentation removes L_s per unit *wetted length*, so the faster, thinner
+    spreading layer loses its mass sooner and stops short: the final run-out is shorter."""
+    early = [
+        clawlike.run(
+            "sedimenting-collapse", dx=COARSE, wedge_momentum=wm, output_times=[0.25]
+        ).diagnostics["front_position"][0][-1]
+        for wm in (True, False)
+    ]
+    assert early[1] > early[0]
+    assert variants["wedge_momentum_off"]["runout_m"] < default_coarse.summary["runout_m"]
+
+
+def test_two_stage_sedimentation(default_coarse, variants):
+    """L_s1 = Ls_fall applies before t_r: a faster first stage deposits more during the fall
+    and shortens the run-out, a slower one lengthens it."""
+    src = SedimentingCollapse(Ls_fall=0.35).sources(clawlike.RunSettings(order=1))[-1]
+    t_r = src.fall_time
+    assert src.depth_lost(0.5 * t_r, 1e-3) == pytest.approx(0.35e-3, rel=1e-12)
+    assert src.depth_lost(1.5 * t_r, 1e-3) == pytest.approx(0.2e-3, rel=1e-12)
+    assert SedimentingCollapse().sources(clawlike.RunSettings(order=1))[-1].rate_fall == 0.2
+    base = default_coarse.summary["runout_m"]
+    assert variants["Ls_fall_fast"]["runout_m"] < base < variants["Ls_fall_slow"]["runout_m"]
+
+
+def test_fwave_with_prelayer_counts_clipping_and_agrees():
+    """Doyle et al.'s set-up: f-wave Roe with a prelayer ε = 1e-8 m; the budget (with the
+    clipped volume counted) closes to round-off and the run-out is within 2 cells of HLL's."""
+    result = run(solver="fwave", prelayer=1e-8)
+    _check_budget_positivity_and_stop(result)
+    assert result.summary["runout_m"] == pytest.approx(0.80, abs=2 * COARSE)
+
+
+def test_second_order_counts_its_clipping():
+    result = run(order=2)
+    _check_budget_positivity_and_stop(result)
+
+
+def test_pouliquen_collapse_with_trbdf2():
+    result = run(friction="pouliquen")
+    _check_budget_positivity_and_stop(result)
+    assert np.all(np.isfinite(result.frames_q))
+
+
+def test_larrieu_collapse_stops_at_rest_without_deposit():
+    """No sedimentation and no wedge: b stays 0 and the run stops once every cell with
+    h > h_front is at rest after t_r (Coulomb friction stops cells exactly)."""
+    result = clawlike.run("larrieu-collapse", dx=COARSE)
+    assert np.all(result.aux == 0.0)
+    _check_budget_positivity_and_stop(result)
+    moving = result.q[0] > H_FRONT
+    assert np.all(result.q[1][moving] == 0.0)
+
+
+def test_resumed_run_continues_exactly():
+    """Checkpoint at t = 0.3 s (through JSON), restore into a new simulation: same end state."""
+    values = {"dx": COARSE, "output_times": [0.3, 5.0]}
+    saved = {}
+
+    def grab(sim):
+        if sim.frame_index == 2:
+            saved.update(sim.checkpoint())
+
+    straight = clawlike.simulation("sedimenting-collapse", **values).run(on_frame=grab)
+    for key in ("memory", "monitor", "budget"):
+        saved[key] = json.loads(json.dumps(saved[key]))
+    resumed_sim = clawlike.simulation("sedimenting-collapse", **values)
+    resumed_sim.restore(saved)
+    resumed = resumed_sim.run()
+    assert np.array_equal(resumed.q, straight.q) and np.array_equal(resumed.aux, straight.aux)
+    for key in ("runout_m", "front_stop_time_s", "static_time_s", "wedge_time_s", "mass_error_rel"):
+        assert resumed.summary[key] == straight.summary[key]

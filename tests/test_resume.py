@@ -1,0 +1,187 @@
+"""Crash safety: kills at random moments, clean SIGINT/SIGTERM ends, exact resumes.
+
+The reference for every comparison is an uninterrupted run of the same
+configuration: a resumed run must end with the bitwise same frames.
+"""
+
+from __future__ import annotations
+
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+import clawlike
+from clawlike import output
+from clawlike.cli import main
+from clawlike.output import RunInterrupted, open_run, partial_path, run_to_file
+
+#: ~1.5 s of start-up (imports, compiled-kernel cache) and ~1.5 s of run, so that
+#: kills land before, during and after the run.
+SLOW_RUN = ["run", "dam-break", "--nx", "5000", "--set", "frames=40", "--quiet"]
+#: Every stored field of the dam break.
+FIELDS = ("time", "h", "hu", "b", "u", "surface", "mass")
+
+
+def _command(target, *extra):
+    return [sys.executable, "-m", "clawlike.cli", *SLOW_RUN, "-o", str(target), *extra]
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    path = tmp_path_factory.mktemp("reference") / "reference.nc"
+    subprocess.run(_command(path), check=True, timeout=120)
+    return open_run(path)
+
+
+def _assert_same_frames(ds, reference):
+    assert ds.sizes["time"] == reference.sizes["time"]
+    for name in FIELDS:
+        assert np.array_equal(ds[name].values, reference[name].values), name
+
+
+def _assert_openable_or_absent(path):
+    if path.exists():
+        open_run(path)  # raises if the file under the target's name were damaged
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_sigkill_at_random_moments_then_resume(tmp_path, reference, seed):
+    rng = random.Random(seed)
+    target = tmp_path / "run.nc"
+    for _ in range(rng.randint(1, 3)):
+        process = subprocess.Popen(_command(target, "--resume"), stderr=subprocess.DEVNULL)
+        time.sleep(rng.uniform(0.3, 3.0))
+        process.send_signal(signal.SIGKILL)
+        process.wait(timeout=30)
+        _assert_openable_or_absent(target)
+    finished = subprocess.run(
+        _command(target, "--resume"), capture_output=True, text=True, timeout=120
+    )
+    assert finished.returncode == 0, finished.stderr
+    _assert_same_frames(open_run(target), reference)
+    assert not partial_path(target).exists()
+
+
+def test_sigkill_never_destroys_an_existing_target(tmp_path):
+    target = tmp_path / "old.nc"
+    target.write_bytes(b"an older result")
+    process = subprocess.Popen(_command(target, "--overwrite"), stderr=subprocess.DEVNULL)
+    time.sleep(2.0)
+    process.send_signal(signal.SIGKILL)
+    process.wait(timeout=30)
+    assert target.read_bytes() == b"an older result" or open_run(target)
+
+
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
+def test_sigterm_and_sigint_end_cleanly(tmp_path, reference, signum):
+    target = tmp_path / "run.nc"
+    partial = partial_path(target)
+    process = subprocess.Popen(_command(target), stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not partial.exists() and time.monotonic() < deadline:
+        time.sleep(0.02)
+    time.sleep(0.4)
+    process.send_signal(signum)
+    err = process.communicate(timeout=60)[1]
+    assert process.returncode == 128 + signum
+    assert "--resume" in err and err.count("\n") == 1, err
+    assert not target.exists() and partial.exists()
+    ds = open_run(partial)  # the frames so far, readable
+    assert ds.sizes["time"] >= 1
+    again = subprocess.run(_command(target), capture_output=True, text=True, timeout=60)
+    assert again.returncode == 2 and "--resume" in again.stderr  # never silently restarted
+    finished = subprocess.run(
+        _command(target, "--resume"), capture_output=True, text=True, timeout=120
+    )
+    assert finished.returncode == 0, finished.stderr
+    _assert_same_frames(open_run(target), reference)
+
+
+# -- in-process interruptions at chosen frames (fast; the granular monitor can stop a run) ----
+#: The run stops by itself (all static) at t ≈ 0.72 s, between the last two output times.
+GRANULAR = {"dx": 0.01, "output_times": "0.1,0.2,0.3,0.4,0.5,0.6,0.8"}
+
+
+def _interrupt_after(monkeypatch, frames: int):
+    """Make the writer raise as SIGTERM would, after ``frames`` frames."""
+    original = output._FrameFile.write
+    count = {"n": 0}
+
+    def write(self, *args, **kwargs):
+        original(self, *args, **kwargs)
+        count["n"] += 1
+        if count["n"] == frames and self.path.name.endswith(output.PARTIAL_SUFFIX):
+            raise RunInterrupted(signal.SIGTERM)
+
+    monkeypatch.setattr(output._FrameFile, "write", write)
+
+
+@pytest.mark.parametrize("frames", [1, 4, 7, 8])
+def test_resume_granular_after_any_frame(tmp_path, monkeypatch, frames):
+    reference = clawlike.run("sedimenting-collapse", **GRANULAR)
+    assert reference.times.size == 8 and reference.t < 0.8
+    target = tmp_path / "g.nc"
+    with monkeypatch.context() as patch:
+        _interrupt_after(patch, frames)
+        with pytest.raises(RunInterrupted, match="resume"):
+            run_to_file(clawlike.simulation("sedimenting-collapse", **GRANULAR), target)
+    assert not target.exists()
+    result = run_to_file(
+        clawlike.simulation("sedimenting-collapse", **GRANULAR), target, resume=True
+    )
+    ds = open_run(target)
+    assert np.array_equal(ds["time"].values, reference.times)
+    assert np.array_equal(ds["h"].values, reference.frames_q[:, 0])
+    assert np.array_equal(ds["b"].values, reference.frames_aux[:, 0])
+    assert result.summary["runout_m"] == reference.summary["runout_m"]
+    assert result.summary["steps"] == reference.summary["steps"]
+
+
+def test_kill_before_the_rename_resumes(tmp_path, monkeypatch):
+    """Every frame written, killed while publishing: the resume still ends identically."""
+    values = {"nx": 50, "frames": 3}
+    reference = clawlike.run("dam-break", **values)
+    target = tmp_path / "d.nc"
+
+    def killed(*args):
+        raise RunInterrupted(signal.SIGTERM)
+
+    with monkeypatch.context() as patch:
+        patch.setattr(output, "_publish", killed)
+        with pytest.raises(RunInterrupted):
+            run_to_file(clawlike.simulation("dam-break", **values), target)
+    assert partial_path(target).exists() and not target.exists()
+    run_to_file(clawlike.simulation("dam-break", **values), target, resume=True)
+    assert np.array_equal(open_run(target)["h"].values, reference.frames_q[:, 0])
+    # resuming a finished run just reports it
+    again = run_to_file(clawlike.simulation("dam-break", **values), target, resume=True)
+    assert np.array_equal(again.q, reference.q)
+
+
+def test_resume_with_another_configuration_is_refused(tmp_path, monkeypatch, capsys):
+    target = tmp_path / "a.nc"
+    with monkeypatch.context() as patch:
+        _interrupt_after(patch, 2)
+        assert main(["run", "advection", "--nx", "20", "-o", str(target), "--quiet"]) == 143
+    capsys.readouterr()
+    assert main(["run", "advection", "--nx", "30", "-o", str(target), "--resume"]) == 2
+    err = capsys.readouterr().err
+    assert "different configuration" in err and err.count("\n") == 1
+    assert main(["run", "advection", "--nx", "20", "-o", str(target), "--resume", "--quiet"]) == 0
+
+
+def test_unreadable_partial_starts_afresh(tmp_path):
+    target = tmp_path / "u.nc"
+    partial_path(target).write_bytes(b"CDF\x02 cut short by a kill")
+    values = {"nx": 30, "frames": 2}
+    run_to_file(clawlike.simulation("dam-break", **values), target, resume=True)
+    assert np.array_equal(
+        open_run(target)["h"].values[-1], clawlike.run("dam-break", **values).q[0]
+    )
+    assert os.path.exists(target) and not partial_path(target).exists()

@@ -10,6 +10,7 @@ Quick use::
 
 __version__ = "0.1.0"
 
+import clawlike.accessor  # noqa: E402,F401  (registers the ds.claw accessor)
 from clawlike.api import configure, load_config, run, simulation  # noqa: E402
 from clawlike.errors import ClawlikeInputError, NonFiniteStateError  # noqa: E402
 from clawlike.grid import Grid  # noqa: E402
@@ -23,8 +24,6 @@ from clawlike.riemann_base import ClawpackRiemannAdapter, RiemannSolver  # noqa:
 from clawlike.settings import RunSettings  # noqa: E402
 from clawlike.solver import RunResult, Simulation  # noqa: E402
 from clawlike.source_base import SourceContext, SourceTerm  # noqa: E402
-
-import clawlike.accessor  # noqa: E402,F401  (registers the ds.claw accessor)
 
 
 def open_run(path):

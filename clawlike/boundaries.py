@@ -14,6 +14,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from clawlike.errors import ClawlikeInputError
@@ -54,6 +55,14 @@ class Boundary:
         """Short human-readable description, stored in output files."""
         return type(self).__name__
 
+    def compiled_form(self, num_eqn: int) -> tuple[int, np.ndarray] | None:
+        """``(kind, signs)`` for the compiled ghost fill, or None (Python fill).
+
+        kind: 0 extrapolation, 1 mirror (wall), 2 periodic; ``signs`` holds
+        +1 or −1 per q component (−1: reflected).
+        """
+        return None
+
 
 @dataclass(frozen=True)
 class Extrapolation(Boundary):
@@ -65,6 +74,9 @@ class Extrapolation(Boundary):
         edge = _edge_cell(side, num_ghost, n)
         qbc[:, ghost] = qbc[:, edge : edge + 1]
         auxbc[:, ghost] = auxbc[:, edge : edge + 1]
+
+    def compiled_form(self, num_eqn):
+        return KIND_EXTRAPOLATION, np.ones(num_eqn)
 
 
 @dataclass(frozen=True)
@@ -91,6 +103,11 @@ class Wall(Boundary):
     def describe(self) -> str:
         return f"Wall(reflect={self.reflect})"
 
+    def compiled_form(self, num_eqn):
+        signs = np.ones(num_eqn)
+        signs[list(self.reflect)] = -1.0
+        return KIND_MIRROR, signs
+
 
 @dataclass(frozen=True)
 class Periodic(Boundary):
@@ -102,6 +119,9 @@ class Periodic(Boundary):
                 arr[:, :num_ghost] = arr[:, -2 * num_ghost : -num_ghost]
             else:
                 arr[:, -num_ghost:] = arr[:, num_ghost : 2 * num_ghost]
+
+    def compiled_form(self, num_eqn):
+        return KIND_PERIODIC, np.ones(num_eqn)
 
 
 @dataclass(frozen=True)
@@ -151,6 +171,48 @@ class UserBoundary(Boundary):
 
     def fill(self, qbc, auxbc, side, num_ghost, t):
         self.function(qbc, auxbc, side, num_ghost, t)
+
+
+KIND_EXTRAPOLATION, KIND_MIRROR, KIND_PERIODIC = 0, 1, 2
+
+
+@numba.njit(cache=True)
+def _fill_side(arr, kind, signs, lower, num_ghost):
+    n = arr.shape[1]
+    for k in range(arr.shape[0]):
+        sign = signs[k] if signs.shape[0] > k else 1.0
+        for g in range(num_ghost):  # g counts outward from the boundary
+            if lower:
+                ghost = num_ghost - 1 - g
+                if kind == KIND_EXTRAPOLATION:
+                    src = num_ghost
+                elif kind == KIND_MIRROR:
+                    src = num_ghost + g
+                else:
+                    src = n - num_ghost - 1 - g
+            else:
+                ghost = n - num_ghost + g
+                if kind == KIND_EXTRAPOLATION:
+                    src = n - num_ghost - 1
+                elif kind == KIND_MIRROR:
+                    src = n - num_ghost - 1 - g
+                else:
+                    src = num_ghost + g
+            arr[k, ghost] = sign * arr[k, src]
+
+
+@numba.njit(cache=True)
+def fill_compiled(qbc, auxbc, lower_kind, lower_signs, upper_kind, upper_signs, num_ghost):
+    """Fill both sides' ghost cells for extrapolation, wall and periodic boundaries.
+
+    Exactly the same values as the objects' :meth:`Boundary.fill`; ``signs``
+    apply to q only (aux is mirrored or copied unchanged).
+    """
+    no_signs = np.ones(0)
+    _fill_side(qbc, lower_kind, lower_signs, True, num_ghost)
+    _fill_side(auxbc, lower_kind, no_signs, True, num_ghost)
+    _fill_side(qbc, upper_kind, upper_signs, False, num_ghost)
+    _fill_side(auxbc, upper_kind, no_signs, False, num_ghost)
 
 
 def fill_ghosts(qbc: np.ndarray, auxbc: np.ndarray, lower: Boundary, upper: Boundary,

@@ -240,7 +240,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 #: Subcommands defined in their own modules: each has ``add_parser(subparsers, name)``.
-EXTRA_COMMANDS: dict[str, str] = {"convergence": "clawlike.convergence"}
+EXTRA_COMMANDS: dict[str, str] = {"convergence": "clawlike.convergence",
+                                 "sweep": "clawlike.sweep", "scaling": "clawlike.scaling"}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -63,7 +63,7 @@ class Grid:
             raise ClawlikeInputError(f"dx must be a positive number, got {dx}")
         return cls(lower, upper, max(1, round((upper - lower) / dx)), num_ghost)
 
-    @property
+    @cached_property
     def dx(self) -> float:
         """Cell width [m]."""
         return (self.upper - self.lower) / self.num_cells

@@ -91,6 +91,18 @@ class RiemannSolver:
         """
         return None
 
+    def window_kernel(self) -> tuple[Callable[..., float], np.ndarray] | None:
+        """Return ``(compiled_window_kernel, params)``, or None. Optional, for speed.
+
+        ``window_kernel(q, aux, params, waves, speeds, amdq, apdq) -> max|s|``
+        solves at the m−1 interfaces of a window ``q`` of shape (num_eqn, m),
+        the same as ``kernel(q[:, :-1], q[:, 1:], aux[:, :-1], aux[:, 1:], ...)``,
+        and returns the largest wave speed (NaN if any speed is NaN). Knowing
+        that neighbouring interfaces share a cell lets it compute each cell's
+        quantities once.
+        """
+        return None
+
     def flux(self, q: np.ndarray, aux: np.ndarray) -> np.ndarray:
         """Physical flux f(q), shape (num_eqn, n). Optional."""
         raise NotImplementedError(f"{type(self).__name__} does not define flux()")

@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from clawlike.boundaries import fill_ghosts
+from clawlike.boundaries import fill_compiled, fill_ghosts
 from clawlike.errors import ClawlikeInputError, NonFiniteStateError
 from clawlike.grid import Grid
 from clawlike.limiters import limiter_id
@@ -131,6 +131,7 @@ class Simulation:
         q0, aux0 = problem.initial_state(self.grid)
         self._allocate(np.asarray(q0, dtype=float), np.asarray(aux0, dtype=float))
         self.lower_bc, self.upper_bc = problem.boundaries()
+        self._compiled_fill = self._compiled_boundaries()
         self.sources = list(problem.sources(settings))
         self.memory = [src.initial_memory() for src in self.sources]
         self.budget = {"added": 0.0}
@@ -142,10 +143,17 @@ class Simulation:
         self.dt_next = settings.dt_initial or 0.0
         self.frame_index = 0
         self.window = (0, self.grid.num_cells)
+        self._views_window = None
+        self._dx = self.grid.dx
         self._update_window(full=True)
         self._limiter = limiter_id(settings.limiter)
-        kernel = self.rp.kernel() if settings.kernel == "compiled" else None
+        compiled = settings.kernel == "compiled"
+        window = self.rp.window_kernel() if compiled else None
+        kernel = self.rp.kernel() if compiled else None
+        self._window_kernel = window[0] if window is not None else None
         self._kernel, self._params = kernel if kernel is not None else (None, None)
+        if window is not None:
+            self._params = window[1]
 
     # -- set-up ----------------------------------------------------------------------------
     def _allocate(self, q0: np.ndarray, aux0: np.ndarray) -> None:
@@ -157,15 +165,35 @@ class Simulation:
         if aux0.ndim != 2 or aux0.shape[1] != n or aux0.shape[0] < rp.num_aux:
             raise ClawlikeInputError(f"initial aux has shape {aux0.shape}; solver "
                                      f"{self.solver_name!r} needs {rp.num_aux} aux fields")
-        self.qbc = np.zeros((rp.num_eqn, n + 2 * g))
-        self.auxbc = np.zeros((aux0.shape[0], n + 2 * g))
+        # Fortran order: the components of one cell are adjacent, and every window
+        # q[:, lo:hi] (and q[:, :-1], q[:, 1:]) stays contiguous, so the compiled
+        # kernels see one fixed memory layout.
+        m = n + 2 * g
+        self.qbc = np.zeros((rp.num_eqn, m), order="F")
+        self.auxbc = np.zeros((aux0.shape[0], m), order="F")
         self.qbc[:, g:-g] = q0
         self.auxbc[:, g:-g] = aux0
-        m = n + 2 * g
-        self._waves = np.zeros((rp.num_eqn, rp.num_waves, m - 1))
-        self._speeds = np.zeros((rp.num_waves, m - 1))
-        self._amdq = np.zeros((rp.num_eqn, m - 1))
-        self._apdq = np.zeros((rp.num_eqn, m - 1))
+        self._waves = np.zeros((rp.num_eqn, rp.num_waves, m - 1), order="F")
+        self._speeds = np.zeros((rp.num_waves, m - 1), order="F")
+        self._amdq = np.zeros((rp.num_eqn, m - 1), order="F")
+        self._apdq = np.zeros((rp.num_eqn, m - 1), order="F")
+
+    def _compiled_boundaries(self) -> tuple | None:
+        """Arguments of :func:`fill_compiled` when both boundaries have a compiled form."""
+        if self.settings.kernel != "compiled":
+            return None
+        lower = self.lower_bc.compiled_form(self.rp.num_eqn)
+        upper = self.upper_bc.compiled_form(self.rp.num_eqn)
+        if lower is None or upper is None:
+            return None
+        return (lower[0], lower[1], upper[0], upper[1], NUM_GHOST)
+
+    def fill_ghost_cells(self) -> None:
+        """Fill the ghost cells of q and aux for the current time."""
+        if self._compiled_fill is not None:
+            fill_compiled(self.qbc, self.auxbc, *self._compiled_fill)
+        else:
+            fill_ghosts(self.qbc, self.auxbc, self.lower_bc, self.upper_bc, NUM_GHOST, self.t)
 
     @property
     def q(self) -> np.ndarray:
@@ -202,24 +230,36 @@ class Simulation:
     # -- one step ------------------------------------------------------------------------------
     def _riemann(self, dt: float) -> float:
         """Fill ghosts and solve at every interface of the window; return the Courant number."""
-        fill_ghosts(self.qbc, self.auxbc, self.lower_bc, self.upper_bc, NUM_GHOST, self.t)
-        lo, hi = self.window
-        m = hi - lo + 2 * NUM_GHOST
-        qw = self.qbc[:, lo : lo + m]
-        aw = self.auxbc[: self.rp.num_aux, lo : lo + m]
+        self.fill_ghost_cells()
+        views = self._window_views()
+        qw, q_l, q_r, aux_l, aux_r, _, waves, speeds, amdq, apdq = views
+        if self._window_kernel is not None:
+            smax = self._window_kernel(qw, views[5], self._params, waves, speeds, amdq, apdq)
+            self._last = (qw, waves, speeds, amdq, apdq)
+            return smax * dt / self._dx
         if self._kernel is not None:
-            waves, speeds = self._waves[:, :, : m - 1], self._speeds[:, : m - 1]
-            amdq, apdq = self._amdq[:, : m - 1], self._apdq[:, : m - 1]
-            self._kernel(qw[:, :-1], qw[:, 1:], aw[:, :-1], aw[:, 1:], self._params,
-                         waves, speeds, amdq, apdq)
+            self._kernel(q_l, q_r, aux_l, aux_r, self._params, waves, speeds, amdq, apdq)
         else:
-            waves, speeds, amdq, apdq = self.rp.solve(qw[:, :-1], qw[:, 1:], aw[:, :-1], aw[:, 1:])
+            waves, speeds, amdq, apdq = self.rp.solve(q_l, q_r, aux_l, aux_r)
         self._last = (qw, waves, speeds, amdq, apdq)
-        return max_cfl(speeds, dt / self.grid.dx)
+        return max_cfl(speeds, dt / self._dx)
+
+    def _window_views(self) -> tuple:
+        """Views of the arrays on the active window (rebuilt only when it moves)."""
+        if self._views_window != self.window:
+            lo, hi = self.window
+            m = hi - lo + 2 * NUM_GHOST
+            qw = self.qbc[:, lo : lo + m]
+            aw = self.auxbc[: self.rp.num_aux, lo : lo + m]
+            self._views = (qw, qw[:, :-1], qw[:, 1:], aw[:, :-1], aw[:, 1:], aw,
+                           self._waves[:, :, : m - 1], self._speeds[:, : m - 1],
+                           self._amdq[:, : m - 1], self._apdq[:, : m - 1])
+            self._views_window = self.window
+        return self._views
 
     def _hyperbolic_update(self, dt: float) -> None:
         qw, waves, speeds, amdq, apdq = self._last
-        dtdx = dt / self.grid.dx
+        dtdx = dt / self._dx
         second = self.settings.order == 2
         if self._kernel is not None:
             finite = update_compiled(qw, waves, speeds, amdq, apdq, dtdx, second,

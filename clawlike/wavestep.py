@@ -78,6 +78,8 @@ def update_compiled(q, waves, speeds, amdq, apdq, dtdx, second_order, limiter, f
     num_eqn, m = q.shape
     num_waves = speeds.shape[0]
     first, last = NUM_GHOST, m - NUM_GHOST  # updated cells: first .. last-1
+    if second_order and num_eqn == 2 and num_waves == 2:
+        return _update_two_by_two(q, waves, speeds, amdq, apdq, dtdx, limiter, fwave)
     if second_order:
         correction = np.zeros((num_eqn, m - 1))
         for j in range(first - 1, last):  # interfaces touching updated cells
@@ -113,6 +115,49 @@ def update_compiled(q, waves, speeds, amdq, apdq, dtdx, second_order, limiter, f
     for i in range(first, last):
         for k in range(num_eqn):
             finite &= math.isfinite(q[k, i])
+    return finite
+
+
+@numba.njit(cache=True)
+def _limited_factor(w_h, w_hu, up_h, up_hu, s, dtdx, limiter, fwave):
+    """½ φ(θ) |s| (1 − Δt/Δx |s|) (or with sgn(s) for f-waves) for one wave of a 2-system."""
+    wnorm2 = w_h * w_h + w_hu * w_hu
+    if wnorm2 == 0.0:
+        return 0.0
+    phi = phi_scalar((up_h * w_h + up_hu * w_hu) / wnorm2, limiter)
+    weight = (1.0 if s > 0.0 else (-1.0 if s < 0.0 else 0.0)) if fwave else abs(s)
+    return 0.5 * phi * weight * (1.0 - dtdx * abs(s))
+
+
+@numba.njit(cache=True)
+def _update_two_by_two(q, waves, speeds, amdq, apdq, dtdx, limiter, fwave):
+    """:func:`update_compiled` for two equations and two waves (shallow water), unrolled.
+
+    The correction flux of interface j is kept from one cell to the next, so
+    each interface is limited once.
+    """
+    m = q.shape[1]
+    first, last = NUM_GHOST, m - NUM_GHOST
+    finite = True
+    left_h = 0.0
+    left_hu = 0.0
+    for j in range(first - 1, last):
+        corr_h = 0.0
+        corr_hu = 0.0
+        for p in range(2):
+            s = speeds[p, j]
+            upwind = j - 1 if s > 0.0 else j + 1
+            factor = _limited_factor(waves[0, p, j], waves[1, p, j], waves[0, p, upwind],
+                                     waves[1, p, upwind], s, dtdx, limiter, fwave)
+            corr_h += factor * waves[0, p, j]
+            corr_hu += factor * waves[1, p, j]
+        if j >= first:  # cell j lies between interfaces j-1 (left_*) and j (corr_*)
+            i = j
+            q[0, i] -= dtdx * (apdq[0, i - 1] + amdq[0, i] + corr_h - left_h)
+            q[1, i] -= dtdx * (apdq[1, i - 1] + amdq[1, i] + corr_hu - left_hu)
+            finite &= math.isfinite(q[0, i]) and math.isfinite(q[1, i])
+        left_h = corr_h
+        left_hu = corr_hu
     return finite
 
 

@@ -375,6 +375,10 @@ class ShallowWaterRoe(_ShallowWater):
         """Numba kernel and ``params = [g, dry_tolerance, entropy_fix]``."""
         return _roe_kernel, self._params(float(self.entropy_fix))
 
+    def window_kernel(self):
+        """Window kernel (same numbers as :meth:`kernel`, each cell's u, √h, c computed once)."""
+        return _roe_window_kernel, self._params(float(self.entropy_fix))
+
 
 def _harten_hyman(lam_l, lam_r, speed, left, right):
     """Replace (min(s,0), max(s,0)) by (β λ_l, (1-β) λ_r) where λ_l < 0 < λ_r."""
@@ -440,6 +444,79 @@ def _roe_kernel(q_l, q_r, aux_l, aux_r, params, waves, speeds, amdq, apdq):
         amdq[MOMENTUM, i] = left_1 * w1_hu + left_2 * w2_hu
         apdq[DEPTH, i] = right_1 * alpha_1 + right_2 * alpha_2
         apdq[MOMENTUM, i] = right_1 * w1_hu + right_2 * w2_hu
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _roe_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
+    """:func:`_roe_kernel` on interfaces i+1/2 of a window ``q`` (cells i, i+1); returns max|s|.
+
+    The arithmetic is that of :func:`_roe_kernel`, operation for operation, so
+    the results are identical; the per-cell quantities (u, √h, √(g h)) are
+    carried from one interface to the next instead of being computed twice.
+    """
+    g = params[PARAM_GRAVITY]
+    tol = params[PARAM_DRY_TOLERANCE]
+    entropy_fix = params[PARAM_ENTROPY_FIX] != 0.0
+    smax = 0.0
+    h_r = q[DEPTH, 0]
+    hu_r = q[MOMENTUM, 0]
+    u_r = _velocity_1(h_r, hu_r, tol)
+    root_r = math.sqrt(max(h_r, 0.0))
+    c_r = math.sqrt(g * max(h_r, 0.0))
+    for i in range(q.shape[1] - 1):
+        h_l, hu_l, u_l, root_l, c_l = h_r, hu_r, u_r, root_r, c_r
+        h_r = q[DEPTH, i + 1]
+        hu_r = q[MOMENTUM, i + 1]
+        u_r = _velocity_1(h_r, hu_r, tol)
+        root_r = math.sqrt(max(h_r, 0.0))
+        c_r = math.sqrt(g * max(h_r, 0.0))
+        denominator = root_l + root_r
+        u_hat = (root_l * u_l + root_r * u_r) / denominator if denominator > 0.0 else 0.0
+        c_hat = math.sqrt(g * max(0.5 * (h_l + h_r), tol))
+        s1 = u_hat - c_hat
+        s2 = u_hat + c_hat
+        dh = h_r - h_l
+        dhu = hu_r - hu_l
+        half_inv_c = 0.5 / c_hat
+        alpha_1 = (s2 * dh - dhu) * half_inv_c
+        alpha_2 = (dhu - s1 * dh) * half_inv_c
+        w1_hu = alpha_1 * s1
+        w2_hu = alpha_2 * s2
+        left_1 = min(s1, 0.0)
+        right_1 = max(s1, 0.0)
+        left_2 = min(s2, 0.0)
+        right_2 = max(s2, 0.0)
+        if entropy_fix:
+            h_m = h_l + alpha_1
+            u_m = _velocity_1(h_m, hu_l + w1_hu, tol)
+            c_m = math.sqrt(g * max(h_m, 0.0))
+            lam_l = u_l - c_l
+            lam_r = u_m - c_m
+            if lam_l < 0.0 and lam_r > 0.0:
+                beta = (lam_r - s1) / (lam_r - lam_l)
+                left_1 = beta * lam_l
+                right_1 = (1.0 - beta) * lam_r
+            lam_l = u_m + c_m
+            lam_r = u_r + c_r
+            if lam_l < 0.0 and lam_r > 0.0:
+                beta = (lam_r - s2) / (lam_r - lam_l)
+                left_2 = beta * lam_l
+                right_2 = (1.0 - beta) * lam_r
+        waves[DEPTH, WAVE_1, i] = alpha_1
+        waves[MOMENTUM, WAVE_1, i] = w1_hu
+        waves[DEPTH, WAVE_2, i] = alpha_2
+        waves[MOMENTUM, WAVE_2, i] = w2_hu
+        speeds[WAVE_1, i] = s1
+        speeds[WAVE_2, i] = s2
+        amdq[DEPTH, i] = left_1 * alpha_1 + left_2 * alpha_2
+        amdq[MOMENTUM, i] = left_1 * w1_hu + left_2 * w2_hu
+        apdq[DEPTH, i] = right_1 * alpha_1 + right_2 * alpha_2
+        apdq[MOMENTUM, i] = right_1 * w1_hu + right_2 * w2_hu
+        smax = max(smax, abs(s1), abs(s2))
+        if s1 != s1 or s2 != s2:
+            smax = np.nan
+            break
+    return smax
 
 
 @register_riemann("hlle")

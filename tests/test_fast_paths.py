@@ -1,0 +1,61 @@
+"""The compiled fast paths compute exactly what the reference paths compute."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from clawlike.boundaries import Extrapolation, Periodic, Wall, fill_compiled
+from clawlike.registry import riemann_solvers
+
+WINDOWED = [name for name, cls in riemann_solvers.items() if cls().window_kernel() is not None]
+
+
+def random_window(rng, num_eqn, num_aux, m, dry=False):
+    q = np.asfortranarray(rng.uniform(0.1, 3.0, (num_eqn, m)))
+    if num_eqn == 2:
+        q[1] = q[0] * rng.uniform(-2.0, 2.0, m)
+        if dry:
+            q[:, rng.random(m) < 0.3] = 0.0
+    aux = np.asfortranarray(rng.uniform(0.0, 0.5, (num_aux, m)))
+    return q, aux
+
+
+@pytest.mark.parametrize("name", WINDOWED)
+@pytest.mark.parametrize("dry", [False, True])
+def test_window_kernel_equals_interface_kernel(name, dry, rng):
+    solver = riemann_solvers.get(name)()
+    q, aux = random_window(rng, solver.num_eqn, solver.num_aux, 257, dry)
+    n = q.shape[1] - 1
+    out_a = [np.zeros((solver.num_eqn, solver.num_waves, n)), np.zeros((solver.num_waves, n)),
+             np.zeros((solver.num_eqn, n)), np.zeros((solver.num_eqn, n))]
+    out_b = [np.zeros_like(a) for a in out_a]
+    kernel, params = solver.kernel()
+    kernel(q[:, :-1], q[:, 1:], aux[:, :-1], aux[:, 1:], params, *out_a)
+    window, params = solver.window_kernel()
+    smax = window(q, aux, params, *out_b)
+    for a, b in zip(out_a, out_b, strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert smax == np.abs(out_a[1]).max()
+
+
+@pytest.mark.parametrize("boundary", [Extrapolation(), Wall(reflect=(1,)), Periodic()])
+def test_compiled_ghost_fill_equals_python_fill(boundary, rng):
+    q, aux = rng.random((2, 12)), rng.random((1, 12))
+    q2, aux2 = q.copy(), aux.copy()
+    boundary.fill(q, aux, "lower", 2, 0.0)
+    boundary.fill(q, aux, "upper", 2, 0.0)
+    kind, signs = boundary.compiled_form(2)
+    fill_compiled(q2, aux2, kind, signs, kind, signs, 2)
+    np.testing.assert_array_equal(q, q2)
+    np.testing.assert_array_equal(aux, aux2)
+
+
+def test_mixed_wall_and_outflow_fill(rng):
+    q, aux = rng.random((2, 10)), rng.random((1, 10))
+    q2, aux2 = q.copy(), aux.copy()
+    Wall().fill(q, aux, "lower", 2, 0.0)
+    Extrapolation().fill(q, aux, "upper", 2, 0.0)
+    fill_compiled(q2, aux2, *Wall().compiled_form(2), *Extrapolation().compiled_form(2), 2)
+    np.testing.assert_array_equal(q, q2)
+    np.testing.assert_array_equal(aux, aux2)

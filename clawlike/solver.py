@@ -37,7 +37,7 @@ from clawlike.registry import riemann_solvers
 from clawlike.riemann_base import RiemannSolver
 from clawlike.settings import RunSettings
 from clawlike.source_base import SourceContext, advance_source
-from clawlike.wavestep import NUM_GHOST, max_cfl, update_compiled, update_numpy
+from clawlike.wavestep import NUM_GHOST, max_cfl, update_compiled, update_numpy, wet_bounds
 
 __all__ = ["Simulation", "RunResult", "build_riemann_solver"]
 
@@ -145,9 +145,12 @@ class Simulation:
         self.window = (0, self.grid.num_cells)
         self._views_window = None
         self._dx = self.grid.dx
+        self._forcing_sources = [(src, mem) for src, mem in zip(self.sources, self.memory,
+                                                                strict=True)
+                                 if hasattr(src, "forced_cells")]
         self._update_window(full=True)
         self._limiter = limiter_id(settings.limiter)
-        compiled = settings.kernel == "compiled"
+        compiled = self._compiled = settings.kernel == "compiled"
         window = self.rp.window_kernel() if compiled else None
         kernel = self.rp.kernel() if compiled else None
         self._window_kernel = window[0] if window is not None else None
@@ -207,22 +210,26 @@ class Simulation:
 
     # -- the active window -------------------------------------------------------------------
     def _update_window(self, full: bool = False) -> None:
-        """Shrink or grow the window of cells that hold material (plus a margin)."""
+        """Shrink or grow the window of cells that hold material (plus a margin).
+
+        Material moves at most one cell per step (Courant number <= 1), so the
+        search starts from the previous window widened by one cell and scans
+        inward from both ends: its cost is that of the dry margins, not of the grid.
+        """
         n = self.grid.num_cells
         if self.active is None:
             self.window = (0, n)
             return
         component, threshold = self.active
         lo, hi = (0, n) if full else (max(0, self.window[0] - 1), min(n, self.window[1] + 1))
-        wet = np.flatnonzero(self.q[component, lo:hi] > threshold)
-        if wet.size == 0:
-            new = (lo, lo)
+        first, end = wet_bounds(self.qbc[component], lo + NUM_GHOST, hi + NUM_GHOST, threshold)
+        if end > first:
+            new = (max(0, first - NUM_GHOST - WINDOW_MARGIN),
+                   min(n, end - NUM_GHOST + WINDOW_MARGIN))
         else:
-            new = (max(0, lo + int(wet[0]) - WINDOW_MARGIN),
-                   min(n, lo + int(wet[-1]) + 1 + WINDOW_MARGIN))
-        for src, memory in zip(self.sources, self.memory, strict=True):
-            forced = getattr(src, "forced_cells", None)
-            cells = forced(self.grid, self.t, memory) if forced else None
+            new = (lo, lo)
+        for src, memory in self._forcing_sources:
+            cells = src.forced_cells(self.grid, self.t, memory)
             if cells is not None and cells[1] > cells[0]:
                 new = (min(new[0], cells[0]), max(new[1], cells[1])) if new[1] > new[0] else cells
         self.window = new
@@ -279,8 +286,8 @@ class Simulation:
             src, memory = self.sources[k], self.memory[k]
             if src.is_idle(t, memory):
                 continue
-            ctx = SourceContext(self.q, self.aux, self.grid.centers, self.grid.dx,
-                                slice(lo, hi), memory, self.budget)
+            ctx = SourceContext(self.q, self.aux, self.grid.centers, self._dx,
+                                slice(lo, hi), memory, self.budget, self._compiled)
             advance_source(src, ctx, t, dt, self.settings.integrator)
 
     def _nonfinite(self, where: str) -> NonFiniteStateError:
@@ -308,7 +315,12 @@ class Simulation:
                 break
             self.rejected += 1
             if strang:
-                self.qbc[...], self.auxbc[...], self.memory, self.budget = saved
+                self.qbc[...], self.auxbc[...] = saved[0], saved[1]
+                for memory, before in zip(self.memory, saved[2], strict=True):
+                    memory.clear()
+                    memory.update(before)
+                self.budget.clear()
+                self.budget.update(saved[3])
             dt = dt * cfl / nu
         self._hyperbolic_update(dt)
         if strang:
@@ -347,6 +359,9 @@ class Simulation:
         self.frame_index = int(state["frame_index"])
         self.window = tuple(int(v) for v in state["window"])
         self.memory = copy.deepcopy(state["memory"])
+        self._forcing_sources = [(src, mem) for src, mem in zip(self.sources, self.memory,
+                                                                strict=True)
+                                 if hasattr(src, "forced_cells")]
         self.budget = dict(state["budget"])
         if self.monitor is not None:
             self.monitor.memory = copy.deepcopy(state["monitor"])

@@ -52,6 +52,10 @@ class SourceContext:
     budget : dict
         Mass accounting shared by all sources: sources add to
         ``budget["added"]`` what they bring into the domain (m² per unit width).
+    compiled : bool
+        True for the compiled (Numba) path, False for the plain-NumPy reference
+        path (``--set kernel=numpy``); a source with both implementations uses
+        the one asked for, and they must agree to round-off.
     """
 
     q: np.ndarray
@@ -61,6 +65,7 @@ class SourceContext:
     active: slice
     memory: dict = field(default_factory=dict)
     budget: dict = field(default_factory=dict)
+    compiled: bool = True
 
 
 @dataclass(frozen=True)

@@ -202,6 +202,10 @@ class SweepPlan:
         index = np.unravel_index(flat, self.shape)
         return {n: v[i] for n, v, i in zip(self.names, self.values, index, strict=True)}
 
+    def member_values(self, flat: int) -> dict[str, Any]:
+        """Every value member ``flat`` runs with: the fixed ones and its varied ones."""
+        return {**self.fixed, **self.member(flat)}
+
     def configuration(self) -> dict[str, Any]:
         """JSON-able description, compared on ``--resume``."""
         return {"problem": self.problem, "vary": dict(zip(self.names, map(list, self.values),
@@ -327,7 +331,7 @@ def _load_members(directory: Path, plan: SweepPlan) -> dict[int, dict[str, Any]]
             record = json.loads(path.read_text())
         except (OSError, ValueError):
             continue
-        if record.get("values") == _canonical(plan.member(flat)):
+        if record.get("values") == _canonical(plan.member_values(flat)):
             done[flat] = record
     return done
 
@@ -438,7 +442,7 @@ def _dask_client(scheduler: str, workers: int):
         if scheduler == "local":
             cluster = distributed.LocalCluster(
                 n_workers=workers, threads_per_worker=1, processes=True,
-                dashboard_address=None, silence_logs=logging.ERROR)
+                dashboard_address=":0", silence_logs=logging.ERROR)
             client = distributed.Client(cluster)
         else:
             client = distributed.Client(scheduler, timeout="10s")
@@ -560,10 +564,13 @@ def sweep(problem: str, vary: Mapping[str, Any], values: Mapping[str, Any] | Non
     output = Path(output) if output is not None else None
     if output is None and resume:
         raise ClawlikeInputError("--resume needs -o OUT.nc")
+    if output is not None and resume and not members_path(output).exists():
+        finished = _finished_sweep(plan, output)
+        if finished is not None:
+            return finished
     done = _prepare_output(plan, output, resume, overwrite) if output else {}
     records = dict(done)
-    tasks = [(flat, {**plan.fixed, **plan.member(flat)}) for flat in range(plan.size)
-             if flat not in done]
+    tasks = [(flat, plan.member_values(flat)) for flat in range(plan.size) if flat not in done]
     directory = members_path(output) if output else None
     bar = _bar(plan, len(done), progress)
     stream = _executor(plan, tasks, workers, scheduler)
@@ -588,6 +595,23 @@ def sweep(problem: str, vary: Mapping[str, Any], values: Mapping[str, Any] | Non
     return ds
 
 
+def _finished_sweep(plan: SweepPlan, output: Path):
+    """The dataset of a completed sweep of ``plan`` in ``output``, else None."""
+    import xarray as xr
+
+    try:
+        with xr.open_dataset(output, engine="netcdf4") as ds:
+            ds = ds.load()
+    except (OSError, ValueError):
+        return None
+    stored = ds.attrs.get("sweep_configuration")
+    if stored is None or json.loads(stored) != _canonical(plan.configuration()):
+        raise ClawlikeInputError(f"{output} holds a different sweep; drop --resume and add "
+                                 "--overwrite to replace it")
+    ds.attrs.update(members_computed=np.int32(0), members_reused=np.int32(plan.size))
+    return ds
+
+
 def _python_history(problem: str, vary: Mapping[str, Any], values: Any) -> str:
     return f"{_now()}: clawlike.sweep.sweep({problem!r}, vary={dict(vary)!r}, " \
            f"values={dict(values or {})!r})"
@@ -605,7 +629,9 @@ def _bar(plan: SweepPlan, initial: int, enabled: bool):
 def _write_dataset(ds, output: Path) -> None:
     tmp = output.with_name(output.name + ".tmp")
     encoding = {name: {"_FillValue": None} for name in (*ds.coords, "x_bnds") if name in ds}
-    ds.to_netcdf(tmp, format=FILE_FORMAT, encoding=encoding)
+    # xarray names netCDF4's NETCDF3_64BIT_OFFSET (the project's FILE_FORMAT) NETCDF3_64BIT
+    ds.to_netcdf(tmp, format=FILE_FORMAT.removesuffix("_OFFSET"), engine="netcdf4",
+                 encoding=encoding)
     with open(tmp, "rb+") as fh:
         os.fsync(fh.fileno())
     os.replace(tmp, output)

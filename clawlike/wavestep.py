@@ -38,6 +38,23 @@ NUM_GHOST = 2
 
 
 @numba.njit(cache=True)
+def wet_bounds(row: np.ndarray, lo: int, hi: int, threshold: float) -> tuple[int, int]:
+    """First index and one past the last index in [lo, hi) with row > threshold.
+
+    Returns (lo, lo) when there is none; scans inward from both ends.
+    """
+    first = lo
+    while first < hi and not row[first] > threshold:
+        first += 1
+    if first == hi:
+        return lo, lo
+    end = hi
+    while not row[end - 1] > threshold:
+        end -= 1
+    return first, end
+
+
+@numba.njit(cache=True)
 def max_cfl(speeds: np.ndarray, dtdx: float) -> float:
     """Largest Courant number (Δt/Δx) max|s| over the given speeds."""
     smax = 0.0

@@ -27,6 +27,35 @@ from clawlike.benchmarking import time_run, warm_up
 PROBLEM = "mangeney"
 CONFIG = {"solver": "hydrostatic-hll", "limiter": "mc", "frames": 1}
 DX = (5.0, 1.0, 0.5, 0.1)
+ANALYSIS = """## Why the front error is large and converges slowly
+
+Both errors decrease with Δx, except the first-order front error from Δx = 5 m to 1 m
+(−13.5 m → −14.5 m; −15.5 m at Δx = 2 m). Investigation (not a set-up problem: the domain
+holds the whole rarefaction, [−23.8, 93.5] m at t = 3 s, and the same lag appears without
+friction):
+
+- The numerical front lags the exact front at every resolution, and by the same amount for
+  every solver (roe, hlle, fwave, hydrostatic-hll all give −8 to −9 m at Δx = 0.25 m), and in
+  a frictionless Ritter dam break with the same h0 and g cosθ (−15.2, −12.2, −9.5, −6.8, −5.3 m at
+  Δx = 1, 0.5, 0.25, 0.1, 0.05 m). It is the usual smearing of a dry front whose exact depth
+  vanishes like (x_f − x)²: the mass-weighted velocity of the thin front cells lags the tip
+  speed u + 2c = 2c0 + m t. Their u + 2c is also what sets Δt.
+- At CFL 0.9 on the coarse grids the wet region advances exactly one cell per step (Δx = 5 m:
+  16 steps, front at 80 m = 16 cells; Δx = 2 and 1 m: also at 80 m for h > 1e-6 m). The front
+  there is fixed by the step count, not by Δx, so between Δx = 5 and 1 m the error does not
+  change (threshold 1e-6 m) or changes by less than one coarse cell (threshold 1e-4 m).
+  Lowering the CFL removes that limit (table above).
+- The front is a cell edge, so it is known only to ±Δx (±5 m at Δx = 5 m).
+- Asymptotically the front error falls like Δx^0.33 at first order and like Δx^0.5 at second
+  order (extra runs: first order −6.84, −5.34, −4.22 m and second order −3.84, −2.59, −1.94 m
+  at Δx = 0.1, 0.05, 0.025 m). The threshold h_front = 1e-4 m accounts for only 0.26 m of it.
+- Second order needs nothing special to run with hydrostatic-hll, but it is not positivity
+  preserving and `mangeney` adds no positivity clip: the final h goes down to −2.2e-4 m
+  (Δx = 1 m, mc limiter). With `roe` at second order the negative depths grow and the run
+  stalls (see work_precision.md).
+
+Costs: every run takes well under a second (Δx = 0.1 m, 1600 cells, about 1000 steps: about
+0.13 s), because the active window skips the dry cells."""
 ORDERS = (1, 2)
 
 
@@ -78,6 +107,26 @@ def markdown(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def cfl_table(dxs: tuple[float, ...], cfls: tuple[float, ...] = (0.9, 0.5, 0.25)) -> str:
+    """Front error [m] at order 1 against Δx and the Courant number (diagnostic).
+
+    At CFL 0.9 on coarse grids the wet front advances exactly one cell per step
+    (the domain of dependence of the scheme), so there it is set by the step count,
+    not by Δx; smaller Courant numbers show the numerical diffusion instead.
+    """
+    import clawlike
+
+    header = "| CFL | " + " | ".join(f"Δx = {dx:g} m" for dx in dxs) + " |"
+    lines = [header, "|" + "---|" * (len(dxs) + 1)]
+    for cfl in cfls:
+        cells = []
+        for dx in dxs:
+            s = clawlike.run(PROBLEM, dx=dx, order=1, cfl=cfl, **CONFIG).summary
+            cells.append(f"{s['front_position_m'] - s['exact_front_position_m']:+.2f}")
+        lines.append(f"| {cfl:g} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def threshold_offset() -> float:
     """Distance [m] from x_f back to where the exact h equals h_front (defaults)."""
     from clawlike.registry import problems
@@ -104,12 +153,22 @@ def main() -> None:
             f"falls to h_front = 1e-4 m {threshold_offset():.2f} m behind x_f. Numba "
             f"compile/cache-load time (excluded): {compile_s:.2f} s. Wall times are best of "
             f"{args.repeats} on a shared machine.")
+    cfl = cfl_table((5.0, 2.0, 1.0, 0.5, 0.1))
+    cfl_note = ("Front error [m], order 1, against the Courant number: at CFL 0.9 the coarse "
+                "grids are limited by the one-cell-per-step domain of dependence, at lower CFL "
+                "the coarse fronts run ahead by numerical diffusion; by Δx = 0.1 m all agree.")
     print(table)
     print()
     print(note)
+    print()
+    print(cfl)
+    print()
+    print(cfl_note)
     if args.markdown:
         args.markdown.parent.mkdir(parents=True, exist_ok=True)
-        args.markdown.write_text(f"# Mangeney dam break: convergence\n\n{table}\n\n{note}\n")
+        args.markdown.write_text(f"# Mangeney dam break: convergence\n\n{table}\n\n{note}\n\n"
+                                 f"## Front error and the Courant number\n\n{cfl}\n\n"
+                                 f"{cfl_note}\n\n{ANALYSIS}\n")
     if args.json:
         args.json.write_text(json.dumps(rows, indent=1))
 

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from clawlike.api import configure
-from clawlike.errors import ClawlikeInputError
+from clawlike.errors import ClawlikeInputError, NonFiniteStateError
 from clawlike.solver import Simulation
 
 __all__ = ["convergence_study", "work_precision_figure", "add_parser"]
@@ -78,7 +78,17 @@ def convergence_study(problem: str, nx: Sequence[int], variants: dict[str, Seque
             sim = Simulation(prob, settings)
             k = component if isinstance(component, int) else sim.rp.components.index(component)
             start = time.perf_counter()
-            result = sim.run()
+            try:
+                result = sim.run()
+            except NonFiniteStateError as exc:  # one failed run must not end the study
+                rows.append({**setting, "solver": sim.solver_name, "nx": cells,
+                             "steps": sim.steps, "wall_time_s": time.perf_counter() - start,
+                             "ns_per_cell_step": None, "l1_error": None, "linf_error": None,
+                             "observed_order": None, "error": str(exc)})
+                previous = None
+                if bar is not None:
+                    bar.update(1)
+                continue
             wall = time.perf_counter() - start
             l1, linf = _errors(sim, result, k)
             order = None
@@ -87,7 +97,8 @@ def convergence_study(problem: str, nx: Sequence[int], variants: dict[str, Seque
             rows.append({**setting, "solver": sim.solver_name, "nx": cells,
                          "steps": result.summary["steps"], "wall_time_s": wall,
                          "ns_per_cell_step": 1e9 * wall / max(1, result.summary["steps"] * cells),
-                         "l1_error": l1, "linf_error": linf, "observed_order": order})
+                         "l1_error": l1, "linf_error": linf, "observed_order": order,
+                         "error": ""})
             previous = (cells, l1)
             if bar is not None:
                 bar.update(1)
@@ -117,9 +128,12 @@ def label(row: dict[str, Any], names: Iterable[str]) -> str:
 def format_table(rows: list[dict[str, Any]], names: Sequence[str]) -> str:
     """Aligned text table of the rows."""
     head = [*names, "nx", "steps", "wall_s", "ns/cell-step", "L1", "Linf", "order"]
+    def number(value, spec):
+        return "failed" if value is None else format(value, spec)
+
     body = [[*(str(r[n]) for n in names), str(r["nx"]), str(r["steps"]),
-             f"{r['wall_time_s']:.4f}", f"{r['ns_per_cell_step']:.0f}", f"{r['l1_error']:.3e}",
-             f"{r['linf_error']:.3e}",
+             f"{r['wall_time_s']:.4f}", number(r["ns_per_cell_step"], ".0f"),
+             number(r["l1_error"], ".3e"), number(r["linf_error"], ".3e"),
              "" if r["observed_order"] is None else f"{r['observed_order']:.2f}"] for r in rows]
     widths = [max(len(x) for x in col) for col in zip(head, *body, strict=True)]
     lines = ["  ".join(h.rjust(w) for h, w in zip(head, widths, strict=True))]
@@ -140,6 +154,7 @@ def work_precision_figure(rows: list[dict[str, Any]], names: Sequence[str], path
     for r in rows:
         groups.setdefault(label(r, names), []).append(r)
     for name, group in groups.items():
+        group = [r for r in group if r["l1_error"] is not None]
         ax.loglog([r["wall_time_s"] for r in group], [r["l1_error"] for r in group], "o-",
                   label=name or "default")
     ax.set_xlabel("wall time [s]")

@@ -37,6 +37,7 @@ True
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import typing
 from collections.abc import Mapping
@@ -119,9 +120,13 @@ def coerce_value(name: str, value: Any, kind: type) -> Any:
     return value
 
 
+@functools.cache
+def _type_hints(cls: type) -> dict[str, Any]:
+    return typing.get_type_hints(cls)
+
+
 def _field_type(cls: type, f: dataclasses.Field) -> type:
-    hints = typing.get_type_hints(cls)
-    kind = hints.get(f.name, f.type)
+    kind = _type_hints(cls).get(f.name, f.type)
     return kind if isinstance(kind, type) else object
 
 

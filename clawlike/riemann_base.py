@@ -47,7 +47,9 @@ class RiemannSolver:
     Mandatory: ``num_eqn``, ``num_waves``, ``components`` and :meth:`solve`.
     Optional: ``num_aux`` and ``aux_components`` (default none), ``fwave``
     (default False: the waves are jumps in q, not in the flux), ``conservative``
-    (True when amdq + apdq = f(q_r) - f(q_l)), :meth:`flux` (the physical flux,
+    (True when amdq + apdq = f(q_r) - f(q_l)), ``positive_component`` (index
+    of a component, such as a depth, that the second-order correction must not
+    make negative), :meth:`flux` (the physical flux,
     used by the tests), :meth:`kernel` (a Numba fast path) and
     :meth:`max_speed`.
     """
@@ -60,6 +62,7 @@ class RiemannSolver:
     aux_components: ClassVar[tuple[str, ...]] = ()
     fwave: ClassVar[bool] = False
     conservative: ClassVar[bool] = True
+    positive_component: ClassVar[int | None] = None
 
     def solve(
         self, q_l: np.ndarray, q_r: np.ndarray, aux_l: np.ndarray, aux_r: np.ndarray

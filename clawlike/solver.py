@@ -43,6 +43,8 @@ __all__ = ["Simulation", "RunResult", "build_riemann_solver"]
 
 #: Cells kept in the active window beyond the last cell holding material.
 WINDOW_MARGIN = 2
+#: A step shorter than this fraction of the run's duration means the run has failed.
+MIN_RELATIVE_DT = 1e-12
 
 
 def build_riemann_solver(problem: Problem, name: str) -> RiemannSolver:
@@ -150,6 +152,8 @@ class Simulation:
                                  if hasattr(src, "forced_cells")]
         self._update_window(full=True)
         self._limiter = limiter_id(settings.limiter)
+        positive = getattr(self.rp, "positive_component", None)
+        self._positive = -1 if positive is None else int(positive)
         compiled = self._compiled = settings.kernel == "compiled"
         window = self.rp.window_kernel() if compiled else None
         kernel = self.rp.kernel() if compiled else None
@@ -268,12 +272,13 @@ class Simulation:
         qw, waves, speeds, amdq, apdq = self._last
         dtdx = dt / self._dx
         second = self.settings.order == 2
+        positive = self._positive
         if self._kernel is not None:
             finite = update_compiled(qw, waves, speeds, amdq, apdq, dtdx, second,
-                                     self._limiter, self.rp.fwave)
+                                     self._limiter, self.rp.fwave, positive)
         else:
             finite = update_numpy(qw, waves, speeds, amdq, apdq, dtdx, second,
-                                  self.settings.limiter, self.rp.fwave)
+                                  self.settings.limiter, self.rp.fwave, positive)
         if not finite:
             raise self._nonfinite("after the wave-propagation update")
 
@@ -416,6 +421,12 @@ class Simulation:
                             f"max_steps={self.settings.max_steps} reached at t={self.t:.6g} s")
                     remaining = target - self.t
                     dt = min(self.dt_next, self.settings.dt_max, remaining)
+                    if dt < MIN_RELATIVE_DT * schedule[-1] and dt < remaining:
+                        raise NonFiniteStateError(
+                            f"time step collapsed to {dt:.3g} s at t={self.t:.9g} s "
+                            f"(step {self.steps}): wave speeds have blown up, so the state "
+                            "is probably unphysical; try order=1 or a positivity-"
+                            "preserving solver")
                     if remaining - dt < 1e-12 * max(1.0, target):
                         dt = remaining
                     taken = self.step(dt)

@@ -51,7 +51,7 @@ import socket
 import sys
 import threading
 import typing
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, fields
 from pathlib import Path
@@ -70,8 +70,15 @@ from clawlike.output import (
     _SignalGuard,
 )
 
-__all__ = ["sweep", "parse_vary", "run_member", "plot_map", "plot_sweep", "add_parser",
-           "members_path"]
+__all__ = [
+    "sweep",
+    "parse_vary",
+    "run_member",
+    "plot_map",
+    "plot_sweep",
+    "add_parser",
+    "members_path",
+]
 
 MEMBERS_SUFFIX = ".members"
 CONFIG_NAME = "sweep.json"
@@ -128,7 +135,8 @@ def parse_vary(spec: str) -> tuple[str, list[Any]]:
     key, text = key.strip(), text.strip()
     if not sep or not key:
         raise ClawlikeInputError(
-            f"--vary expects key=v1,v2,... or key=start:stop:count, got {spec!r}")
+            f"--vary expects key=v1,v2,... or key=start:stop:count, got {spec!r}"
+        )
     return key, _parse_values(key, text)
 
 
@@ -136,15 +144,14 @@ def _parse_values(key: str, text: str) -> list[Any]:
     if ":" in text:
         parts = [p.strip() for p in text.split(":")]
         if len(parts) != 3:
-            raise ClawlikeInputError(
-                f"--vary {key}: a range is start:stop:count, got {text!r}")
+            raise ClawlikeInputError(f"--vary {key}: a range is start:stop:count, got {text!r}")
         try:
             start, stop = float(parts[0]), float(parts[1])
             count = int(parts[2])
         except ValueError:
             raise ClawlikeInputError(
-                f"--vary {key}: a range is start:stop:count (numbers, integer count), "
-                f"got {text!r}") from None
+                f"--vary {key}: a range is start:stop:count (numbers, integer count), got {text!r}"
+            ) from None
         if not (math.isfinite(start) and math.isfinite(stop)):
             raise ClawlikeInputError(f"--vary {key}: range ends must be finite, got {text!r}")
         if count < 1:
@@ -164,8 +171,9 @@ def _value_types(problem_cls: type) -> dict[str, type]:
 
     kinds: dict[str, type] = {}
     for f in fields(RunSettings):
-        kinds[f.name] = {"int": int, "float": float, "str": str}.get(str(f.type).split(" |")[0],
-                                                                     object)
+        kinds[f.name] = {"int": int, "float": float, "str": str}.get(
+            str(f.type).split(" |")[0], object
+        )
     hints = typing.get_type_hints(problem_cls)
     for f in fields(problem_cls):
         kind = hints.get(f.name, object)
@@ -208,13 +216,19 @@ class SweepPlan:
 
     def configuration(self) -> dict[str, Any]:
         """JSON-able description, compared on ``--resume``."""
-        return {"problem": self.problem, "vary": dict(zip(self.names, map(list, self.values),
-                                                          strict=True)),
-                "fixed": self.fixed, "clawlike": __version__}
+        return {
+            "problem": self.problem,
+            "vary": dict(zip(self.names, map(list, self.values), strict=True)),
+            "fixed": self.fixed,
+            "clawlike": __version__,
+        }
 
 
-def make_plan(problem: str, vary: Mapping[str, Any], values: Mapping[str, Any] | None = None,
-              ) -> SweepPlan:
+def make_plan(
+    problem: str,
+    vary: Mapping[str, Any],
+    values: Mapping[str, Any] | None = None,
+) -> SweepPlan:
     """Check and convert the varied and fixed values of a sweep of ``problem``."""
     from clawlike.api import split_values
     from clawlike.registry import problems
@@ -253,8 +267,9 @@ def _now() -> str:
 def _profiles(result) -> dict[str, list[float]]:
     from clawlike.output import _aux_variable_names, _frame_fields
 
-    aux_names = _aux_variable_names(result.components, result.aux_components,
-                                    result.frames_aux.shape[1])
+    aux_names = _aux_variable_names(
+        result.components, result.aux_components, result.frames_aux.shape[1]
+    )
     frame = _frame_fields(result.components, aux_names, result.q, result.aux)
     names = [n for n in PROFILES if n in frame] or list(result.components)
     return {n: np.asarray(frame[n], dtype=float).tolist() for n in names}
@@ -270,8 +285,13 @@ def run_member(problem: str, values: Mapping[str, Any]) -> dict[str, Any]:
     """
     from clawlike.api import simulation
 
-    record: dict[str, Any] = {"values": dict(values), "error": "", "summary": {},
-                              "grid": None, "profiles": {}}
+    record: dict[str, Any] = {
+        "values": dict(values),
+        "error": "",
+        "summary": {},
+        "grid": None,
+        "profiles": {},
+    }
     try:
         sim = simulation(problem, **values)
         result = sim.run()
@@ -294,8 +314,14 @@ def run_member(problem: str, values: Mapping[str, Any]) -> dict[str, Any]:
 def _lost_record(values: Mapping[str, Any], exc: BaseException) -> dict[str, Any]:
     """Record of a member whose worker failed (not stored: ``--resume`` retries it)."""
     text = " ".join(str(exc).split()) or "(no message)"
-    return {"values": dict(values), "error": f"worker lost: {type(exc).__name__}: {text}",
-            "summary": {}, "grid": None, "profiles": {}, "lost": True}
+    return {
+        "values": dict(values),
+        "error": f"worker lost: {type(exc).__name__}: {text}",
+        "summary": {},
+        "grid": None,
+        "profiles": {},
+        "lost": True,
+    }
 
 
 # -- the sidecar of finished members -----------------------------------------------------------
@@ -336,8 +362,12 @@ def _load_members(directory: Path, plan: SweepPlan) -> dict[int, dict[str, Any]]
     return done
 
 
-def _prepare_output(plan: SweepPlan, output: Path, resume: bool, overwrite: bool,
-                    ) -> dict[int, dict[str, Any]]:
+def _prepare_output(
+    plan: SweepPlan,
+    output: Path,
+    resume: bool,
+    overwrite: bool,
+) -> dict[int, dict[str, Any]]:
     """Check the target and the sidecar; return the members already done."""
     directory = members_path(output)
     if not output.parent.is_dir():
@@ -351,7 +381,8 @@ def _prepare_output(plan: SweepPlan, output: Path, resume: bool, overwrite: bool
         if not overwrite:
             raise ClawlikeInputError(
                 f"{directory} holds an interrupted sweep: add --resume to continue it, "
-                "or --overwrite to start again")
+                "or --overwrite to start again"
+            )
         shutil.rmtree(directory)
     done = {}
     if directory.exists():
@@ -362,7 +393,8 @@ def _prepare_output(plan: SweepPlan, output: Path, resume: bool, overwrite: bool
         if stored is not None and stored != config:
             raise ClawlikeInputError(
                 f"{directory} holds a sweep of a different configuration; repeat the "
-                "original arguments, or drop --resume and add --overwrite")
+                "original arguments, or drop --resume and add --overwrite"
+            )
         done = _load_members(directory, plan)
     directory.mkdir(exist_ok=True)
     _write_atomic(directory / CONFIG_NAME, json.dumps(config, indent=1))
@@ -391,8 +423,9 @@ def _run_serial(problem: str, tasks: list[tuple[int, dict]]) -> Iterator[tuple[i
 
 @contextlib.contextmanager
 def _process_pool(workers: int):
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=_pool_context(),
-                               initializer=_init_worker)
+    pool = ProcessPoolExecutor(
+        max_workers=workers, mp_context=_pool_context(), initializer=_init_worker
+    )
     try:
         yield pool
     except BaseException:
@@ -411,11 +444,15 @@ def _stop_pool(pool: ProcessPoolExecutor) -> None:
             process.terminate()
 
 
-def _run_pool(problem: str, tasks: list[tuple[int, dict]], workers: int,
-              ) -> Iterator[tuple[int, dict]]:
+def _run_pool(
+    problem: str,
+    tasks: list[tuple[int, dict]],
+    workers: int,
+) -> Iterator[tuple[int, dict]]:
     with _process_pool(workers) as pool:
-        futures = {pool.submit(run_member, problem, values): (flat, values)
-                   for flat, values in tasks}
+        futures = {
+            pool.submit(run_member, problem, values): (flat, values) for flat, values in tasks
+        }
         for future in as_completed(futures):
             flat, values = futures[future]
             try:
@@ -441,8 +478,12 @@ def _dask_client(scheduler: str, workers: int):
     try:
         if scheduler == "local":
             cluster = distributed.LocalCluster(
-                n_workers=workers, threads_per_worker=1, processes=True,
-                dashboard_address=":0", silence_logs=logging.ERROR)
+                n_workers=workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=":0",
+                silence_logs=logging.ERROR,
+            )
             client = distributed.Client(cluster)
         else:
             client = distributed.Client(scheduler, timeout="10s")
@@ -456,15 +497,24 @@ def _dask_client(scheduler: str, workers: int):
             cluster.close()
 
 
-def _run_dask(problem: str, tasks: list[tuple[int, dict]], workers: int, scheduler: str,
-              ) -> Iterator[tuple[int, dict]]:
+def _run_dask(
+    problem: str,
+    tasks: list[tuple[int, dict]],
+    workers: int,
+    scheduler: str,
+) -> Iterator[tuple[int, dict]]:
     with _dask_client(scheduler, workers) as (distributed, client):
         token = os.urandom(4).hex()
         futures = {}
         for rank, (flat, values) in enumerate(tasks):
-            future = client.submit(run_member, problem, values, pure=False,
-                                   key=f"clawlike-member-{token}-{flat}",
-                                   priority=len(tasks) - rank)
+            future = client.submit(
+                run_member,
+                problem,
+                values,
+                pure=False,
+                key=f"clawlike-member-{token}-{flat}",
+                priority=len(tasks) - rank,
+            )
             futures[future] = (flat, values)
         try:
             for future in distributed.as_completed(list(futures)):
@@ -497,8 +547,9 @@ def _cost_order(plan: SweepPlan, tasks: list[tuple[int, dict]]) -> list[tuple[in
     return sorted(tasks, key=lambda task: (-cells(task[1]), -task[0]))
 
 
-def _executor(plan: SweepPlan, tasks: list[tuple[int, dict]], workers: int,
-              scheduler: str | None) -> Iterator[tuple[int, dict]]:
+def _executor(
+    plan: SweepPlan, tasks: list[tuple[int, dict]], workers: int, scheduler: str | None
+) -> Iterator[tuple[int, dict]]:
     if scheduler:
         return _run_dask(plan.problem, _cost_order(plan, tasks), workers, scheduler)
     if workers == 1 or len(tasks) <= 1:
@@ -507,10 +558,20 @@ def _executor(plan: SweepPlan, tasks: list[tuple[int, dict]], workers: int,
 
 
 # -- the sweep ---------------------------------------------------------------------------------
-def sweep(problem: str, vary: Mapping[str, Any], values: Mapping[str, Any] | None = None, *,
-          workers: int | None = None, scheduler: str | None = None,
-          output: str | Path | None = None, resume: bool = False, overwrite: bool = False,
-          keep_members: bool = False, progress: bool = False, history: str = ""):
+def sweep(
+    problem: str,
+    vary: Mapping[str, Any],
+    values: Mapping[str, Any] | None = None,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    output: str | Path | None = None,
+    resume: bool = False,
+    overwrite: bool = False,
+    keep_members: bool = False,
+    progress: bool = False,
+    history: str = "",
+):
     """Run ``problem`` for every combination of the ``vary`` values; return an xarray.Dataset.
 
     Parameters
@@ -606,15 +667,18 @@ def _finished_sweep(plan: SweepPlan, output: Path):
         return None
     stored = ds.attrs.get("sweep_configuration")
     if stored is None or json.loads(stored) != _canonical(plan.configuration()):
-        raise ClawlikeInputError(f"{output} holds a different sweep; drop --resume and add "
-                                 "--overwrite to replace it")
+        raise ClawlikeInputError(
+            f"{output} holds a different sweep; drop --resume and add --overwrite to replace it"
+        )
     ds.attrs.update(members_computed=np.int32(0), members_reused=np.int32(plan.size))
     return ds
 
 
 def _python_history(problem: str, vary: Mapping[str, Any], values: Any) -> str:
-    return f"{_now()}: clawlike.sweep.sweep({problem!r}, vary={dict(vary)!r}, " \
-           f"values={dict(values or {})!r})"
+    return (
+        f"{_now()}: clawlike.sweep.sweep({problem!r}, vary={dict(vary)!r}, "
+        f"values={dict(values or {})!r})"
+    )
 
 
 def _bar(plan: SweepPlan, initial: int, enabled: bool):
@@ -622,16 +686,23 @@ def _bar(plan: SweepPlan, initial: int, enabled: bool):
         return None
     from tqdm import tqdm
 
-    return tqdm(total=plan.size, initial=initial, unit="member", desc=f"sweep {plan.problem}",
-                file=sys.stderr, leave=False)
+    return tqdm(
+        total=plan.size,
+        initial=initial,
+        unit="member",
+        desc=f"sweep {plan.problem}",
+        file=sys.stderr,
+        leave=False,
+    )
 
 
 def _write_dataset(ds, output: Path) -> None:
     tmp = output.with_name(output.name + ".tmp")
     encoding = {name: {"_FillValue": None} for name in (*ds.coords, "x_bnds") if name in ds}
     # xarray names netCDF4's NETCDF3_64BIT_OFFSET (the project's FILE_FORMAT) NETCDF3_64BIT
-    ds.to_netcdf(tmp, format=FILE_FORMAT.removesuffix("_OFFSET"), engine="netcdf4",
-                 encoding=encoding)
+    ds.to_netcdf(
+        tmp, format=FILE_FORMAT.removesuffix("_OFFSET"), engine="netcdf4", encoding=encoding
+    )
     with open(tmp, "rb+") as fh:
         os.fsync(fh.fileno())
     os.replace(tmp, output)
@@ -683,8 +754,10 @@ def _profile_variables(plan: SweepPlan, problem_cls: type, records: Mapping[int,
         return {}, {}
     length = max(g.num_cells for g in grids.values())
     first = next(iter(grids.values()))
-    shared = all((g.lower, g.upper, g.num_cells) == (first.lower, first.upper, first.num_cells)
-                 for g in grids.values())
+    shared = all(
+        (g.lower, g.upper, g.num_cells) == (first.lower, first.upper, first.num_cells)
+        for g in grids.values()
+    )
     dims = (*plan.names, "x")
     data, coords = {}, {}
     for name in names:
@@ -704,14 +777,16 @@ def _profile_variables(plan: SweepPlan, problem_cls: type, records: Mapping[int,
     if shared:
         edges = first.edges
         coords["x"] = ("x", np.array(first.centers), {**x_attrs, "bounds": "x_bnds"})
-        data["x_bnds"] = (("x", "nv"), np.stack([edges[:-1], edges[1:]], axis=1),
-                          {"units": "m"})
+        data["x_bnds"] = (("x", "nv"), np.stack([edges[:-1], edges[1:]], axis=1), {"units": "m"})
     else:
         centres = np.full((*plan.shape, length), np.nan)
         for flat, grid in grids.items():
             centres[np.unravel_index(flat, plan.shape)][: grid.num_cells] = grid.centers
-        data["x_member"] = (dims, centres, {
-            **x_attrs, "comment": "each member's own grid, padded with NaN to the longest"})
+        data["x_member"] = (
+            dims,
+            centres,
+            {**x_attrs, "comment": "each member's own grid, padded with NaN to the longest"},
+        )
     return data, coords
 
 
@@ -722,8 +797,10 @@ def assemble(plan: SweepPlan, records: Mapping[int, dict], history: str = ""):
     from clawlike.registry import problems
 
     cls = problems.get(plan.problem)
-    coords = {name: (name, _coordinate_values(values), _coordinate_attrs(cls, name))
-              for name, values in zip(plan.names, plan.values, strict=True)}
+    coords = {
+        name: (name, _coordinate_values(values), _coordinate_attrs(cls, name))
+        for name, values in zip(plan.names, plan.values, strict=True)
+    }
     data: dict[str, Any] = {}
     keys = list(dict.fromkeys(k for r in records.values() for k in r.get("summary", {})))
     for key in keys:
@@ -738,8 +815,11 @@ def assemble(plan: SweepPlan, records: Mapping[int, dict], history: str = ""):
     error = np.full(plan.shape, "not run", dtype=object)
     for flat, record in records.items():
         error[np.unravel_index(flat, plan.shape)] = record.get("error", "")
-    data["error"] = (plan.names, error, {
-        "long_name": "error message of a failed member (empty: the member succeeded)"})
+    data["error"] = (
+        plan.names,
+        error,
+        {"long_name": "error message of a failed member (empty: the member succeeded)"},
+    )
     profiles, x_coords = _profile_variables(plan, cls, records)
     data.update(profiles)
     coords.update(x_coords)
@@ -759,13 +839,16 @@ def _attributes(plan: SweepPlan, cls: type, records: Mapping[int, dict], history
         "source": f"clawlike {__version__}",
         "history": history,
         "references": cls.references or "",
-        "comment": ("one independent run per combination of the varied values (outer "
-                    "product); a member's numbers do not depend on the executor, except "
-                    "wall_time_s and ns_per_cell_step"),
+        "comment": (
+            "one independent run per combination of the varied values (outer "
+            "product); a member's numbers do not depend on the executor, except "
+            "wall_time_s and ns_per_cell_step"
+        ),
         "problem": plan.problem,
         "sweep_dimensions": " ".join(plan.names),
-        "sweep_vary": "; ".join(f"{n}={','.join(map(str, v))}"
-                                for n, v in zip(plan.names, plan.values, strict=True)),
+        "sweep_vary": "; ".join(
+            f"{n}={','.join(map(str, v))}" for n, v in zip(plan.names, plan.values, strict=True)
+        ),
         "sweep_fixed": " ".join(f"{k}={v}" for k, v in plan.fixed.items()),
         "sweep_configuration": json.dumps(_canonical(plan.configuration())),
         "members": np.int32(plan.size),
@@ -775,11 +858,20 @@ def _attributes(plan: SweepPlan, cls: type, records: Mapping[int, dict], history
     base = {k: v for k, v in plan.fixed.items()}
     with contextlib.suppress(Exception):  # the defaults may not form a valid run alone
         problem, settings = configure(plan.problem, {**base, **plan.member(0)})
-        attrs.update({f"param_{k}": _attribute_value(v) for k, v in problem.parameters().items()
-                      if k not in plan.names})
-        attrs.update({f"setting_{k}": _attribute_value(v)
-                      for k, v in settings.as_dict().items()
-                      if v is not None and k not in plan.names})
+        attrs.update(
+            {
+                f"param_{k}": _attribute_value(v)
+                for k, v in problem.parameters().items()
+                if k not in plan.names
+            }
+        )
+        attrs.update(
+            {
+                f"setting_{k}": _attribute_value(v)
+                for k, v in settings.as_dict().items()
+                if v is not None and k not in plan.names
+            }
+        )
     return attrs
 
 
@@ -816,8 +908,14 @@ def _label(ds, name: str) -> str:
     return f"{name} [{units}]" if units and units != "1" else name
 
 
-def plot_map(ds, x: str = "mu", y: str = "Ls", path: str | Path | None = None,
-             variable: str = "runout_m", highlight: float | None = None):
+def plot_map(
+    ds,
+    x: str = "mu",
+    y: str = "Ls",
+    path: str | Path | None = None,
+    variable: str = "runout_m",
+    highlight: float | None = None,
+):
     """Map of a two-parameter sweep: contours of ``variable`` and of t_inf - t_xf.
 
     Left: filled contours of ``variable`` (the run-out by default) over
@@ -825,7 +923,8 @@ def plot_map(ds, x: str = "mu", y: str = "Ls", path: str | Path | None = None,
     line through the pairs that give that value. Right (when the summary has
     them): t_inf − t_xf = static_time_s − front_stop_time_s. Members are
     dots; an ``x`` marks one that was not static by t_final (its values are
-    those at t_final), a red square one that failed.
+    those at t_final), a triangle one whose front reached the channel end
+    (its run-out is then the channel length), a red square one that failed.
 
     Returns the written path, or the matplotlib Figure when ``path`` is None.
     """
@@ -838,16 +937,21 @@ def plot_map(ds, x: str = "mu", y: str = "Ls", path: str | Path | None = None,
         panels.append((lag.values, "t_inf - t_xf [s]", None))
     fig, axes = plt.subplots(1, len(panels), figsize=(5.6 * len(panels), 4.6), squeeze=False)
     mx, my = np.meshgrid(xs, ys)
-    moving = ~np.isfinite(ds["static_time_s"].transpose(y, x).values) \
-        if "static_time_s" in ds else np.zeros(mx.shape, bool)
+    moving = (
+        ~np.isfinite(ds["static_time_s"].transpose(y, x).values)
+        if "static_time_s" in ds
+        else np.zeros(mx.shape, bool)
+    )
     failed = (ds["error"].transpose(y, x).values != "") if "error" in ds else moving * False
+    outflow = _reached_outflow(ds, x, y, variable)
     for ax, (values, label, mark) in zip(axes[0], panels, strict=True):
         masked = np.ma.masked_invalid(values)
         if masked.count() >= 4 and len(xs) > 1 and len(ys) > 1:
             filled = ax.contourf(mx, my, masked, levels=12, cmap="viridis")
             fig.colorbar(filled, ax=ax, label=label)
-            lines = ax.contour(mx, my, masked, levels=filled.levels[::2], colors="k",
-                               linewidths=0.6)
+            lines = ax.contour(
+                mx, my, masked, levels=filled.levels[::2], colors="k", linewidths=0.6
+            )
             ax.clabel(lines, fontsize=7, fmt="%.3g")
             if mark is not None and np.nanmin(values) < mark < np.nanmax(values):
                 special = ax.contour(mx, my, masked, levels=[mark], colors="r", linewidths=2.2)
@@ -855,8 +959,17 @@ def plot_map(ds, x: str = "mu", y: str = "Ls", path: str | Path | None = None,
         ok = ~moving & ~failed
         ax.plot(mx[ok], my[ok], "k.", ms=4, label="static by t_final")
         if moving.any():
-            ax.plot(mx[moving & ~failed], my[moving & ~failed], "kx", ms=6,
-                    label="still moving at t_final")
+            ax.plot(
+                mx[moving & ~failed],
+                my[moving & ~failed],
+                "kx",
+                ms=6,
+                label="still moving at t_final",
+            )
+        if outflow.any():
+            ax.plot(
+                mx[outflow], my[outflow], "w^", mec="k", ms=6, label="front reached the channel end"
+            )
         if failed.any():
             ax.plot(mx[failed], my[failed], "rs", ms=6, label="failed")
         ax.set_xlabel(_label(ds, x))
@@ -864,9 +977,25 @@ def plot_map(ds, x: str = "mu", y: str = "Ls", path: str | Path | None = None,
         ax.set_title(label, fontsize=10)
         ax.legend(fontsize=7, loc="upper right")
     fixed = ds.attrs.get("sweep_fixed", "")
-    fig.suptitle(f"{ds.attrs.get('problem', '')}: {fixed}".strip(": "), fontsize=9)
+    fig.suptitle(
+        f"{ds.attrs.get('problem', '')}: {fixed or 'no fixed values'}, other "
+        "parameters at their defaults",
+        fontsize=9,
+    )
     fig.tight_layout()
     return _save(plt, fig, path)
+
+
+def _reached_outflow(ds, x: str, y: str, variable: str) -> np.ndarray:
+    """Members whose front reached the channel end (run-out cut short by the outflow)."""
+    shape = ds["error"].transpose(y, x).shape
+    if variable != "runout_m" or "dx_m" not in ds:
+        return np.zeros(shape, bool)
+    length = ds["length"] if "length" in ds.coords else ds.attrs.get("param_length")
+    if length is None:
+        return np.zeros(shape, bool)
+    reached = ds["runout_m"] >= length - 0.5 * ds["dx_m"]
+    return np.asarray(reached.transpose(y, x).values, bool)
 
 
 def _save(plt, fig, path):
@@ -887,8 +1016,9 @@ def plot_sweep(ds, path: str | Path, highlight: float | None = None) -> Path:
     if len(dims) != 1 or not numeric:
         raise ClawlikeInputError("--figure draws sweeps over one or two numeric parameters")
     plt = _pyplot()
-    names = [n for n in HEADLINE if n in ds] or [n for n in ds.data_vars
-                                                 if ds[n].dims == tuple(dims)][:4]
+    names = [n for n in HEADLINE if n in ds] or [
+        n for n in ds.data_vars if ds[n].dims == tuple(dims)
+    ][:4]
     names = [n for n in names if ds[n].dtype.kind == "f"]
     if not names:
         raise ClawlikeInputError("the sweep has no numeric results to draw")
@@ -906,7 +1036,8 @@ def plot_sweep(ds, path: str | Path, highlight: float | None = None) -> Path:
 def _table(ds) -> str:
     dims = list(ds["error"].dims)
     heads = [n for n in HEADLINE if n in ds] or [
-        n for n in ds.data_vars if ds[n].dims == tuple(dims) and ds[n].dtype.kind == "f"][:4]
+        n for n in ds.data_vars if ds[n].dims == tuple(dims) and ds[n].dtype.kind == "f"
+    ][:4]
     flat = ds[[*heads, "error"]].to_dataframe().reset_index() if dims else None
     rows = [[*dims, *heads, "error"]]
     for _, row in flat.iterrows():
@@ -915,8 +1046,9 @@ def _table(ds) -> str:
         cells.append(str(row["error"])[:60])
         rows.append(cells)
     widths = [max(len(r[k]) for r in rows) for k in range(len(rows[0]))]
-    return "\n".join("  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True)).rstrip()
-                     for r in rows)
+    return "\n".join(
+        "  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True)).rstrip() for r in rows
+    )
 
 
 def _members_json(ds) -> str:
@@ -965,27 +1097,43 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     history = f"{_now()}: clawlike " + " ".join(shlex.quote(a) for a in args.argv)
     try:
         with _SignalGuard():
-            ds = sweep(args.problem, vary, sweep_values(args), workers=args.workers,
-                       scheduler=args.scheduler, output=args.output, resume=args.resume,
-                       overwrite=args.overwrite, keep_members=args.keep_members,
-                       progress=not (args.quiet or args.json), history=history)
+            ds = sweep(
+                args.problem,
+                vary,
+                sweep_values(args),
+                workers=args.workers,
+                scheduler=args.scheduler,
+                output=args.output,
+                resume=args.resume,
+                overwrite=args.overwrite,
+                keep_members=args.keep_members,
+                progress=not (args.quiet or args.json),
+                history=history,
+            )
     except RunInterrupted as exc:
         where = f" in {members_path(args.output)}" if args.output else ""
-        print(f"clawlike: sweep interrupted by {signal.Signals(exc.signum).name}; finished "
-              f"members are kept{where}: repeat the command with --resume", file=sys.stderr)
+        print(
+            f"clawlike: sweep interrupted by {signal.Signals(exc.signum).name}; finished "
+            f"members are kept{where}: repeat the command with --resume",
+            file=sys.stderr,
+        )
         return exc.exit_status
     if args.json:
         print(_members_json(ds))
     elif not args.quiet:
         where = f" -> {args.output}" if args.output else ""
-        print(f"{args.problem}: {ds.attrs['members']} members ({ds.attrs['members_computed']} "
-              f"run, {ds.attrs['members_reused']} resumed){where}")
+        print(
+            f"{args.problem}: {ds.attrs['members']} members ({ds.attrs['members_computed']} "
+            f"run, {ds.attrs['members_reused']} resumed){where}"
+        )
         print(_table(ds))
     failed = int(ds.attrs["members_failed"])
     if failed:
         first = next(e for e in ds["error"].values.ravel() if e)
-        print(f"clawlike: {failed} of {ds.attrs['members']} members failed (first: {first})",
-              file=sys.stderr)
+        print(
+            f"clawlike: {failed} of {ds.attrs['members']} members failed (first: {first})",
+            file=sys.stderr,
+        )
     if args.figure:
         print(plot_sweep(ds, args.figure, highlight=args.highlight), file=sys.stderr)
     return 0
@@ -1002,30 +1150,56 @@ def _positive_int(text: str) -> int:
 
 
 def add_parser(subparsers, name: str) -> None:
-    p = subparsers.add_parser(name, help="run a problem over the outer product of parameter "
-                                         "values")
+    p = subparsers.add_parser(name, help="run a problem over the outer product of parameter values")
     p.add_argument("problem")
-    p.add_argument("--vary", action="append", default=[],
-                   metavar="KEY=V1,V2,...|KEY=START:STOP:COUNT",
-                   help="values of one parameter or setting (repeatable: outer product)")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="fixed parameter or run setting (repeatable)")
+    p.add_argument(
+        "--vary",
+        action="append",
+        default=[],
+        metavar="KEY=V1,V2,...|KEY=START:STOP:COUNT",
+        help="values of one parameter or setting (repeatable: outer product)",
+    )
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="fixed parameter or run setting (repeatable)",
+    )
     p.add_argument("--config", metavar="SCENE.toml", help="TOML file of fixed values")
     p.add_argument("-o", "--output", metavar="SWEEP.nc", help="write the CF-netCDF file")
-    p.add_argument("--workers", type=_positive_int, default=None,
-                   help="processes (default: CPU count; 1 = serial in this process)")
-    p.add_argument("--scheduler", metavar="ADDRESS|local",
-                   help="run members on a dask.distributed scheduler (local: a LocalCluster "
-                        "of --workers processes)")
-    p.add_argument("--resume", action="store_true",
-                   help="skip the members an interrupted sweep to -o already finished")
+    p.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=None,
+        help="processes (default: CPU count; 1 = serial in this process)",
+    )
+    p.add_argument(
+        "--scheduler",
+        metavar="ADDRESS|local",
+        help="run members on a dask.distributed scheduler (local: a LocalCluster "
+        "of --workers processes)",
+    )
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="skip the members an interrupted sweep to -o already finished",
+    )
     p.add_argument("--overwrite", action="store_true", help="replace an existing output")
-    p.add_argument("--keep-members", action="store_true",
-                   help="keep SWEEP.nc.members/ (one JSON per member) after assembling")
+    p.add_argument(
+        "--keep-members",
+        action="store_true",
+        help="keep SWEEP.nc.members/ (one JSON per member) after assembling",
+    )
     p.add_argument("--json", action="store_true", help="print the members as a JSON list")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no table")
-    p.add_argument("--figure", metavar="FIG.png",
-                   help="curves (one varied parameter) or a contour map (two)")
-    p.add_argument("--highlight", type=float, default=None,
-                   help="with a map: draw the run-out contour of this value [m]")
+    p.add_argument(
+        "--figure", metavar="FIG.png", help="curves (one varied parameter) or a contour map (two)"
+    )
+    p.add_argument(
+        "--highlight",
+        type=float,
+        default=None,
+        help="with a map: draw the run-out contour of this value [m]",
+    )
     p.set_defaults(func=cmd_sweep)

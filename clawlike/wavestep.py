@@ -67,7 +67,8 @@ def max_cfl(speeds: np.ndarray, dtdx: float) -> float:
 
 
 @numba.njit(cache=True)
-def update_compiled(q, waves, speeds, amdq, apdq, dtdx, second_order, limiter, fwave):
+def update_compiled(q, waves, speeds, amdq, apdq, dtdx, second_order, limiter, fwave,
+                    positive=-1):
     """Apply the wave-propagation update to the window ``q`` in place (Numba).
 
     Parameters
@@ -86,6 +87,10 @@ def update_compiled(q, waves, speeds, amdq, apdq, dtdx, second_order, limiter, f
         Limiter id (:data:`clawlike.limiters.LIMITERS`).
     fwave : bool
         The waves are f-waves.
+    positive : int
+        Index of a component that must stay non-negative (the depth), or −1.
+        Where the second-order update makes it negative, the correction fluxes
+        at that cell's interfaces are withdrawn (see :func:`withdraw_corrections`).
 
     Returns
     -------
@@ -96,7 +101,10 @@ def update_compiled(q, waves, speeds, amdq, apdq, dtdx, second_order, limiter, f
     num_waves = speeds.shape[0]
     first, last = NUM_GHOST, m - NUM_GHOST  # updated cells: first .. last-1
     if second_order and num_eqn == 2 and num_waves == 2:
-        return _update_two_by_two(q, waves, speeds, amdq, apdq, dtdx, limiter, fwave)
+        finite = _update_two_by_two(q, waves, speeds, amdq, apdq, dtdx, limiter, fwave)
+        if positive >= 0:
+            withdraw_corrections(q, waves, speeds, dtdx, limiter, fwave, positive)
+        return finite
     if second_order:
         correction = np.zeros((num_eqn, m - 1))
         for j in range(first - 1, last):  # interfaces touching updated cells
@@ -124,6 +132,8 @@ def update_compiled(q, waves, speeds, amdq, apdq, dtdx, second_order, limiter, f
                 q[k, i] -= dtdx * (
                     apdq[k, i - 1] + amdq[k, i] + correction[k, i] - correction[k, i - 1]
                 )
+        if positive >= 0:
+            withdraw_corrections(q, waves, speeds, dtdx, limiter, fwave, positive)
     else:
         for i in range(first, last):
             for k in range(num_eqn):
@@ -133,6 +143,79 @@ def update_compiled(q, waves, speeds, amdq, apdq, dtdx, second_order, limiter, f
         for k in range(num_eqn):
             finite &= math.isfinite(q[k, i])
     return finite
+
+
+@numba.njit(cache=True)
+def _correction_at(waves, speeds, j, dtdx, limiter, fwave, out):
+    """Correction flux F̃ at interface j into ``out`` (num_eqn,), as in the update."""
+    num_eqn, num_waves = waves.shape[0], waves.shape[1]
+    for k in range(num_eqn):
+        out[k] = 0.0
+    for p in range(num_waves):
+        s = speeds[p, j]
+        wnorm2 = 0.0
+        for k in range(num_eqn):
+            wnorm2 += waves[k, p, j] * waves[k, p, j]
+        if wnorm2 == 0.0:
+            continue
+        upwind = j - 1 if s > 0.0 else j + 1
+        dot = 0.0
+        for k in range(num_eqn):
+            dot += waves[k, p, upwind] * waves[k, p, j]
+        phi = phi_scalar(dot / wnorm2, limiter)
+        factor = 1.0 - dtdx * abs(s)
+        if fwave:
+            factor *= 0.5 * phi * (1.0 if s > 0.0 else (-1.0 if s < 0.0 else 0.0))
+        else:
+            factor *= 0.5 * phi * abs(s)
+        for k in range(num_eqn):
+            out[k] += factor * waves[k, p, j]
+
+
+@numba.njit(cache=True)
+def withdraw_corrections(q, waves, speeds, dtdx, limiter, fwave, positive, max_passes=4):
+    """Withdraw the correction fluxes around cells whose ``positive`` component went negative.
+
+    Notes
+    -----
+    The second-order update is first order plus the flux differences of the
+    correction fluxes F̃. Where it leaves q[positive, i] < 0, F̃ at interfaces
+    i−1/2 and i+1/2 is taken back from both neighbours (Δt/Δx F̃ added to
+    the cell on its left, subtracted from the cell on its right), which leaves
+    those cells first order. Each interface's flux stays single-valued, so the
+    update stays conservative; a positivity-preserving first-order solver
+    (hlle, hydrostatic-hll) then keeps the depth non-negative. Repeated while
+    withdrawing makes a neighbour negative, at most ``max_passes`` times. This
+    is an a-posteriori local fallback in the spirit of MOOD (Clain, Diot &
+    Loubère 2011, J. Comput. Phys. 230).
+
+    Returns the number of interfaces whose correction was withdrawn.
+    """
+    num_eqn, m = q.shape
+    first, last = NUM_GHOST, m - NUM_GHOST
+    withdrawn = np.zeros(m - 1, dtype=np.bool_)
+    flux = np.empty(num_eqn)
+    count = 0
+    for _ in range(max_passes):
+        changed = False
+        for i in range(first, last):
+            if not q[positive, i] < 0.0:
+                continue
+            for j in (i - 1, i):
+                if withdrawn[j]:
+                    continue
+                withdrawn[j] = True
+                changed = True
+                count += 1
+                _correction_at(waves, speeds, j, dtdx, limiter, fwave, flux)
+                for k in range(num_eqn):
+                    if j >= first:
+                        q[k, j] += dtdx * flux[k]
+                    if j + 1 < last:
+                        q[k, j + 1] -= dtdx * flux[k]
+        if not changed:
+            break
+    return count
 
 
 @numba.njit(cache=True)
@@ -178,7 +261,8 @@ def _update_two_by_two(q, waves, speeds, amdq, apdq, dtdx, limiter, fwave):
     return finite
 
 
-def update_numpy(q, waves, speeds, amdq, apdq, dtdx, second_order, limiter_name, fwave):
+def update_numpy(q, waves, speeds, amdq, apdq, dtdx, second_order, limiter_name, fwave,
+                 positive=-1):
     """The same update as :func:`update_compiled` in vectorised NumPy.
 
     ``limiter_name`` is a name (``"mc"``), not an id.
@@ -201,4 +285,27 @@ def update_numpy(q, waves, speeds, amdq, apdq, dtdx, second_order, limiter_name,
         correction[:, 1:-1] = np.einsum("pj,kpj->kj", factor, waves[:, :, 1:-1])
         du = du + correction[:, 1:] - correction[:, :-1]
     q[:, inner] -= dtdx * du[:, NUM_GHOST - 1 : du.shape[1] - NUM_GHOST + 1]
+    if second_order and positive >= 0:
+        _withdraw_numpy(q, correction, dtdx, positive)
     return bool(np.isfinite(q[:, inner]).all())
+
+
+def _withdraw_numpy(q, correction, dtdx, positive, max_passes=4):
+    """NumPy twin of :func:`withdraw_corrections` (same rule, whole passes at once)."""
+    m = q.shape[1]
+    first, last = NUM_GHOST, m - NUM_GHOST
+    withdrawn = np.zeros(m - 1, dtype=bool)
+    for _ in range(max_passes):
+        negative = np.flatnonzero(q[positive, first:last] < 0.0) + first
+        if negative.size == 0:
+            return
+        interfaces = np.unique(np.concatenate([negative - 1, negative]))
+        interfaces = interfaces[~withdrawn[interfaces]]
+        if interfaces.size == 0:
+            return
+        withdrawn[interfaces] = True
+        for j in interfaces:  # few cells: the fallback is rare and local
+            if j >= first:
+                q[:, j] += dtdx * correction[:, j]
+            if j + 1 < last:
+                q[:, j + 1] -= dtdx * correction[:, j]

@@ -244,6 +244,7 @@ class _ShallowWater(RiemannSolver):
     num_eqn: ClassVar[int] = 2
     num_waves: ClassVar[int] = 2
     components: ClassVar[tuple[str, ...]] = ("h", "hu")
+    positive_component: ClassVar[int] = DEPTH
 
     g: float = 1.0
     dry_tolerance: float = 1e-6
@@ -869,6 +870,10 @@ class ShallowWaterHydrostaticHLL(_ShallowWater):
         """Numba kernel and ``params = [g, dry_tolerance]``."""
         return _hydrostatic_hll_kernel, self._params()
 
+    def window_kernel(self):
+        """Window kernel (same numbers as :meth:`kernel`; each cell's u, √h, c computed once)."""
+        return _hydrostatic_hll_window_kernel, self._params()
+
 
 @numba.njit(cache=True, error_model="numpy")
 def _hydrostatic_hll_kernel(q_l, q_r, aux_l, aux_r, params, waves, speeds, amdq, apdq):
@@ -895,3 +900,91 @@ def _hydrostatic_hll_kernel(q_l, q_r, aux_l, aux_r, params, waves, speeds, amdq,
         ) = _hydrostatic_hll_1(
             h_l, q_l[MOMENTUM, i], h_r, q_r[MOMENTUM, i], hstar_l, hstar_r, g, tol
         )
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _hll_cell(h, hu, g, tol):
+    """Per-cell quantities of the hydrostatic HLL kernels: u, √max(h, 0), √(g max(h, 0))."""
+    return _velocity_1(h, hu, tol), math.sqrt(max(h, 0.0)), math.sqrt(g * max(h, 0.0))
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _hydrostatic_hll_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
+    """:func:`_hydrostatic_hll_kernel` on interfaces i+1/2 of a window (cells i, i+1).
+
+    Returns max|s| (NaN if a speed is NaN). The arithmetic is that of
+    :func:`_hydrostatic_hll_1`, operation for operation, so the results are
+    identical. Each cell's u, √h and √(g h) are computed once and used on both
+    of its interfaces wherever the reconstruction leaves its depth unchanged
+    (h* = h > 0, i.e. that side is the higher bed or the bed is flat); elsewhere
+    √h* and √(g h*) are computed from h*.
+    """
+    g = params[PARAM_GRAVITY]
+    tol = params[PARAM_DRY_TOLERANCE]
+    smax = 0.0
+    h_r = q[DEPTH, 0]
+    hu_r = q[MOMENTUM, 0]
+    b_r = aux[BED, 0]
+    u_r, root_cell_r, c_cell_r = _hll_cell(h_r, hu_r, g, tol)
+    for i in range(q.shape[1] - 1):
+        h_l, hu_l, b_l, u_l = h_r, hu_r, b_r, u_r
+        root_cell_l, c_cell_l = root_cell_r, c_cell_r
+        h_r = q[DEPTH, i + 1]
+        hu_r = q[MOMENTUM, i + 1]
+        b_r = aux[BED, i + 1]
+        u_r, root_cell_r, c_cell_r = _hll_cell(h_r, hu_r, g, tol)
+        hstar_l = max(0.0, h_l - max(0.0, b_r - b_l))
+        hstar_r = max(0.0, h_r - max(0.0, b_l - b_r))
+        same_l = hstar_l == h_l and h_l > 0.0
+        same_r = hstar_r == h_r and h_r > 0.0
+        hustar_l = hu_l if (hstar_l == h_l and h_l > tol) else hstar_l * u_l
+        hustar_r = hu_r if (hstar_r == h_r and h_r > tol) else hstar_r * u_r
+        if same_l:
+            root_l, c_l = root_cell_l, c_cell_l
+        else:
+            root_l, c_l = math.sqrt(max(hstar_l, 0.0)), math.sqrt(g * max(hstar_l, 0.0))
+        if same_r:
+            root_r, c_r = root_cell_r, c_cell_r
+        else:
+            root_r, c_r = math.sqrt(max(hstar_r, 0.0)), math.sqrt(g * max(hstar_r, 0.0))
+        denominator = root_l + root_r
+        u_hat = (root_l * u_l + root_r * u_r) / denominator if denominator > 0.0 else 0.0
+        c_hat = math.sqrt(g * max(0.5 * (hstar_l + hstar_r), tol))
+        s1 = min(u_l - c_l, u_hat - c_hat)
+        s2 = max(u_r + c_r, u_hat + c_hat)
+        if hstar_l <= tol:
+            s1 = min(s1, u_r - 2.0 * c_r)
+        if hstar_r <= tol:
+            s2 = max(s2, u_l + 2.0 * c_l)
+
+        dq_h = hstar_r - hstar_l
+        dq_hu = hustar_r - hustar_l
+        df_h = dq_hu
+        df_hu = (hustar_r * u_r - hustar_l * u_l) + 0.5 * g * (dq_h * (hstar_r + hstar_l))
+        inv_width = 1.0 / (s2 - s1)
+        w1_h = (s2 * dq_h - df_h) * inv_width
+        w1_hu = (s2 * dq_hu - df_hu) * inv_width
+        w2_h = (df_h - s1 * dq_h) * inv_width
+        w2_hu = (df_hu - s1 * dq_hu) * inv_width
+
+        left_1 = min(s1, 0.0)
+        left_2 = min(s2, 0.0)
+        right_1 = max(s1, 0.0)
+        right_2 = max(s2, 0.0)
+        lost_l = hustar_l - hu_l
+        lost_r = hu_r - hustar_r
+        waves[DEPTH, WAVE_1, i] = w1_h
+        waves[MOMENTUM, WAVE_1, i] = w1_hu
+        waves[DEPTH, WAVE_2, i] = w2_h
+        waves[MOMENTUM, WAVE_2, i] = w2_hu
+        speeds[WAVE_1, i] = s1
+        speeds[WAVE_2, i] = s2
+        amdq[DEPTH, i] = lost_l + (left_1 * w1_h + left_2 * w2_h)
+        amdq[MOMENTUM, i] = lost_l * u_l + (left_1 * w1_hu + left_2 * w2_hu)
+        apdq[DEPTH, i] = lost_r + (right_1 * w1_h + right_2 * w2_h)
+        apdq[MOMENTUM, i] = lost_r * u_r + (right_1 * w1_hu + right_2 * w2_hu)
+        smax = max(smax, abs(s1), abs(s2))
+        if s1 != s1 or s2 != s2:
+            smax = np.nan
+            break
+    return smax

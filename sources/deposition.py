@@ -21,6 +21,7 @@ import math
 from dataclasses import dataclass
 from typing import ClassVar
 
+import numba
 import numpy as np
 
 from clawlike.errors import ClawlikeInputError
@@ -114,6 +115,46 @@ def transfer_to_deposit(
     q[DEPTH] = h_new
 
 
+@numba.njit(cache=True)
+def _transfer_1(q, aux, i, amount, momentum):
+    """:func:`transfer_to_deposit` for cell i (the same operations, one cell)."""
+    h = q[DEPTH, i]
+    h_new = 0.0 if amount >= h else h - amount
+    if momentum:
+        q[MOMENTUM, i] = q[MOMENTUM, i] * (h_new / h) if h > 0.0 else 0.0
+    elif not h_new > 0.0:
+        q[MOMENTUM, i] = 0.0
+    aux[DEPOSIT, i] += h - h_new
+    q[DEPTH, i] = h_new
+
+
+@numba.njit(cache=True)
+def _sediment_kernel(q, aux, lo, hi, depth, dry_tolerance, momentum):
+    """:meth:`Sedimentation.step_exact` on cells ``lo:hi`` (Numba, same numbers as NumPy)."""
+    for i in range(lo, hi):
+        h = q[DEPTH, i]
+        amount = min(depth, h) if h > dry_tolerance else 0.0
+        if amount > 0.0 and h - amount < dry_tolerance:
+            amount = h
+        _transfer_1(q, aux, i, amount, momentum)
+
+
+@numba.njit(cache=True)
+def _wedge_kernel(q, aux, wedge, momentum):
+    """Move ``min(wedge_i, h_i)`` from h to b in cells ``0:len(wedge)`` (Numba)."""
+    for i in range(wedge.shape[0]):
+        _transfer_1(q, aux, i, min(wedge[i], q[DEPTH, i]), momentum)
+
+
+@numba.njit(cache=True)
+def last_above(h, b, threshold, end):
+    """Largest index i < end with h[i] + b[i] > threshold, or -1 (scans from ``end`` down)."""
+    i = end - 1
+    while i >= 0 and not h[i] + b[i] > threshold:
+        i -= 1
+    return i
+
+
 @register_source("wedge-removal")
 @dataclass(frozen=True)
 class WedgeRemoval(SourceTerm):
@@ -193,6 +234,16 @@ class WedgeRemoval(SourceTerm):
             return False
         if self.shape == "straight":
             wedge_front, curvature = self.lock_width, 1.0
+        elif ctx.compiled:
+            # the same cell as front_position, found from the grid's end downwards
+            cell = last_above(h, ctx.aux[DEPOSIT], self.front_threshold, h.shape[0])
+            edges_right = ctx.x + 0.5 * ctx.dx
+            wedge_front = (
+                float(edges_right[cell])
+                if cell >= 0
+                else front_position(h[:0], edges_right, self.front_threshold)
+            ) - self.wall
+            curvature = self.curvature
         else:
             edges_right = ctx.x + 0.5 * ctx.dx
             total = h + ctx.aux[DEPOSIT]
@@ -201,8 +252,11 @@ class WedgeRemoval(SourceTerm):
         distance = ctx.x - self.wall
         hi = int(np.searchsorted(distance, wedge_front, side="right"))
         wedge = wedge_profile(distance[:hi], self.critical_height, wedge_front, curvature)
-        amount = np.minimum(wedge, h[:hi])
-        transfer_to_deposit(ctx.q[:, :hi], ctx.aux[:, :hi], amount, self.momentum)
+        if ctx.compiled:  # the profile is evaluated once, by NumPy on both paths
+            _wedge_kernel(ctx.q, ctx.aux, wedge, self.momentum)
+        else:
+            amount = np.minimum(wedge, h[:hi])
+            transfer_to_deposit(ctx.q[:, :hi], ctx.aux[:, :hi], amount, self.momentum)
         memory["wedge_time"] = float(t + dt)
         memory["wedge_front"] = float(wedge_front)
         return True
@@ -268,6 +322,12 @@ class Sedimentation(SourceTerm):
     def initial_memory(self) -> dict:
         return self.wedge.initial_memory() if self.wedge is not None else {}
 
+    def is_idle(self, t: float, memory: dict) -> bool:
+        # before t_w the step only checks the wedge event (one comparison, no array pass)
+        if self.rate != 0.0 or t < self.fall_time:
+            return False
+        return self.wedge is None or memory.get("wedge_time") is not None
+
     def depth_lost(self, t: float, dt: float) -> float:
         """∫ L_s(τ) dτ over [t, t + Δt] [m] (exact for the two-stage rate)."""
         split = min(max(self.fall_time, t), t + dt)
@@ -280,6 +340,12 @@ class Sedimentation(SourceTerm):
                 return
         depth = self.depth_lost(t, dt)
         if depth <= 0.0:
+            return
+        if ctx.compiled:
+            active = ctx.active
+            _sediment_kernel(
+                ctx.q, ctx.aux, active.start, active.stop, depth, self.dry_tolerance, self.momentum
+            )
             return
         q, aux = ctx.q[:, ctx.active], ctx.aux[:, ctx.active]
         h = q[DEPTH]

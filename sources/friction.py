@@ -18,6 +18,7 @@ import math
 from dataclasses import dataclass
 from typing import ClassVar
 
+import numba
 import numpy as np
 
 from clawlike.errors import ClawlikeInputError
@@ -71,8 +72,35 @@ def coulomb_velocity_update(u: np.ndarray, drive: float, resist: float, dt: floa
     with np.errstate(divide="ignore", invalid="ignore"):
         tau = np.where(decelerating, -u / np.where(decelerating, accel, 1.0), 0.0)
     moving_through = (s != 0.0) & (~decelerating | (tau >= dt))
-    from_rest = math.copysign(max(abs(drive) - resist, 0.0), drive) if drive else 0.0
+    from_rest = _from_rest(drive, resist)
     return np.where(moving_through, u + accel * dt, from_rest * (dt - tau))
+
+
+@numba.njit(cache=True)
+def _coulomb_kernel(q, lo, hi, drive, resist, from_rest, dry_tolerance, dt):
+    """:meth:`CoulombFriction.step_exact` on cells ``lo:hi`` of ``q`` (Numba).
+
+    The operations of :func:`coulomb_velocity_update` and of the NumPy step,
+    one cell at a time and in the same order, so the results are identical.
+    """
+    for i in range(lo, hi):
+        h = q[DEPTH, i]
+        wet = h > dry_tolerance
+        u = q[MOMENTUM, i] / h if wet else 0.0
+        s = 1.0 if u > 0.0 else (-1.0 if u < 0.0 else (0.0 if u == 0.0 else u))  # np.sign
+        accel = drive - s * resist
+        decelerating = s * accel < 0.0
+        tau = -u / accel if decelerating else 0.0
+        if s != 0.0 and (not decelerating or tau >= dt):
+            u1 = u + accel * dt
+        else:
+            u1 = from_rest * (dt - tau)
+        q[MOMENTUM, i] = h * u1 if wet else 0.0
+
+
+def _from_rest(drive: float, resist: float) -> float:
+    """Acceleration of a cell starting from rest: sgn(a) max(|a| − f, 0) [m s-2]."""
+    return math.copysign(max(abs(drive) - resist, 0.0), drive) if drive else 0.0
 
 
 def _check_angle(name: str, value: float) -> None:
@@ -128,18 +156,29 @@ class CoulombFriction(SourceTerm):
         _check_angle("slope", self.slope)
         if not self.mu >= 0.0:
             raise ClawlikeInputError(f"mu must be >= 0, got {self.mu}")
+        # per-run constants, computed once (the dataclass is frozen)
+        drive = self.g * math.sin(math.radians(self.slope))
+        resist = self.mu * self.g * math.cos(math.radians(self.slope))
+        object.__setattr__(self, "_constants", (drive, resist, _from_rest(drive, resist)))
 
     @property
     def drive(self) -> float:
         """Slope gravity g sinθ [m s-2]."""
-        return self.g * math.sin(math.radians(self.slope))
+        return self._constants[0]
 
     @property
     def resist(self) -> float:
         """Friction deceleration μ g cosθ [m s-2]."""
-        return self.mu * self.g * math.cos(math.radians(self.slope))
+        return self._constants[1]
 
     def step_exact(self, ctx: SourceContext, t: float, dt: float) -> None:
+        if ctx.compiled:
+            active = ctx.active
+            drive, resist, from_rest = self._constants
+            _coulomb_kernel(
+                ctx.q, active.start, active.stop, drive, resist, from_rest, self.dry_tolerance, dt
+            )
+            return
         h = ctx.q[DEPTH, ctx.active]
         hu = ctx.q[MOMENTUM, ctx.active]
         wet = h > self.dry_tolerance

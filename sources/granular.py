@@ -11,6 +11,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
+import numba
+import numpy as np
+
 from clawlike.registry import register_source
 from clawlike.source_base import SourceContext, SourceTerm
 from clawlike.sources.deposition import (
@@ -40,6 +43,20 @@ __all__ = [
 DEPTH, MOMENTUM = 0, 1
 
 
+@numba.njit(cache=True)
+def _clip_kernel(q, lo, hi, negatives):
+    """Clip h < 0 in cells ``lo:hi`` to 0 (hu too); copy the negative depths, in order,
+    to ``negatives`` and return how many there were (Numba)."""
+    count = 0
+    for i in range(lo, hi):
+        if q[DEPTH, i] < 0.0:
+            negatives[count] = q[DEPTH, i]
+            count += 1
+            q[DEPTH, i] = 0.0
+            q[MOMENTUM, i] = 0.0
+    return count
+
+
 @register_source("positivity-clip")
 @dataclass(frozen=True)
 class PositivityClip(SourceTerm):
@@ -60,6 +77,14 @@ class PositivityClip(SourceTerm):
     has_exact: ClassVar[bool] = True
 
     def step_exact(self, ctx: SourceContext, t: float, dt: float) -> None:
+        if ctx.compiled:
+            active = ctx.active
+            negatives = np.empty(active.stop - active.start)
+            count = _clip_kernel(ctx.q, active.start, active.stop, negatives)
+            if count:  # the same pairwise sum as the NumPy path's h[negative].sum()
+                clipped = float(negatives[:count].sum()) * ctx.dx
+                ctx.budget["clipped"] = ctx.budget.get("clipped", 0.0) - clipped
+            return
         h = ctx.q[DEPTH, ctx.active]
         negative = h < 0.0
         if not negative.any():

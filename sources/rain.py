@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass
 from typing import ClassVar
 
+import numba
 import numpy as np
 
 from clawlike.errors import ClawlikeInputError
@@ -61,6 +62,18 @@ def lock_weights(
     return lo + int(first), lo + int(last) + 1, weights[first : last + 1]
 
 
+@numba.njit(cache=True)
+def _rain_kernel(q, lo, weights, depth, momentum, dry_tolerance):
+    """:meth:`RainingColumn.step_exact` on the lock cells ``lo:lo + len(weights)`` (Numba)."""
+    for k in range(weights.shape[0]):
+        i = lo + k
+        h = q[DEPTH, i]
+        h_new = h + depth * weights[k]
+        if momentum and h > dry_tolerance:
+            q[MOMENTUM, i] = q[MOMENTUM, i] * (h_new / h)
+        q[DEPTH, i] = h_new
+
+
 @register_source("raining-column")
 @dataclass(frozen=True)
 class RainingColumn(SourceTerm):
@@ -109,25 +122,39 @@ class RainingColumn(SourceTerm):
     def __post_init__(self) -> None:
         if not (self.lock_width > 0 and self.rain_depth >= 0 and self.g > 0):
             raise ClawlikeInputError("lock_width and g must be positive, rain_depth >= 0")
+        # per-run constants (the dataclass is frozen): t_r, and the lock cells and
+        # weights of each grid seen, computed once instead of every step
+        object.__setattr__(self, "_rain_time", math.sqrt(2.0 * self.rain_depth / self.g))
+        object.__setattr__(self, "_lock_cache", {})
 
     @property
     def rain_time(self) -> float:
         """t_r = sqrt(2 (h0 − h_i) / g) [s]."""
-        return math.sqrt(2.0 * self.rain_depth / self.g)
+        return self._rain_time
+
+    def lock(self, x: np.ndarray, dx: float) -> tuple[int, int, np.ndarray, float]:
+        """``(lo, hi, weights, weights.sum())`` of :func:`lock_weights` on this grid (cached)."""
+        key = (x.shape[0], float(x[0]), dx)
+        cached = self._lock_cache.get(key)
+        if cached is None:
+            lo, hi, weights = lock_weights(x, dx, self.lock_start, self.lock_width)
+            cached = (lo, hi, np.ascontiguousarray(weights), float(weights.sum()))
+            self._lock_cache[key] = cached
+        return cached
 
     def rained_depth(self, t0: float, t1: float) -> float:
         """Depth rained over [t0, t1]: ∫ g t dt over [t0, min(t1, t_r)] [m]."""
-        t1 = min(t1, self.rain_time)
+        t1 = min(t1, self._rain_time)
         if t1 <= t0:
             return 0.0
         return 0.5 * self.g * (t1 - t0) * (t1 + t0)
 
     def is_idle(self, t: float, memory: dict) -> bool:
-        return t >= self.rain_time
+        return t >= self._rain_time
 
     def forced_cells(self, grid: Grid, t: float, memory: dict) -> tuple[int, int] | None:
         """The lock cells while it rains (so the active window holds them)."""
-        if t >= self.rain_time:
+        if t >= self._rain_time:
             return None
         # cells overlapping [start, start + x0], by arithmetic (no centres array per call)
         lo = max(0, math.floor((self.lock_start - grid.lower) / grid.dx))
@@ -140,7 +167,12 @@ class RainingColumn(SourceTerm):
         depth = self.rained_depth(t, t + dt)
         if depth == 0.0:
             return
-        lo, hi, weights = lock_weights(ctx.x, ctx.dx, self.lock_start, self.lock_width)
+        lo, hi, weights, weight_sum = self.lock(ctx.x, ctx.dx)
+        added = ctx.budget.get("added", 0.0) + depth * weight_sum * ctx.dx
+        if ctx.compiled:
+            _rain_kernel(ctx.q, lo, weights, depth, self.momentum, self.dry_tolerance)
+            ctx.budget["added"] = added
+            return
         h = ctx.q[DEPTH, lo:hi]
         h_new = h + depth * weights
         if self.momentum:
@@ -148,4 +180,4 @@ class RainingColumn(SourceTerm):
             wet = h > self.dry_tolerance
             hu[...] = np.where(wet, hu * (h_new / np.where(wet, h, 1.0)), hu)
         h[...] = h_new
-        ctx.budget["added"] = ctx.budget.get("added", 0.0) + depth * float(weights.sum()) * ctx.dx
+        ctx.budget["added"] = added

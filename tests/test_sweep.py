@@ -1,0 +1,204 @@
+"""``clawlike sweep``: executors agree, failures are recorded, killed sweeps resume.
+
+Members run the sedimenting collapse at dx = 4 mm (~0.1-0.4 s each) so that
+the whole file stays within a few tens of seconds.
+"""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import xarray as xr
+
+import clawlike
+from clawlike.cli import main
+from clawlike.errors import ClawlikeInputError
+from clawlike.sweep import equal_members, members_path, parse_vary, sweep
+
+PROBLEM = "sedimenting-collapse"
+COARSE = {"dx": 0.004}
+
+
+@pytest.fixture(scope="module")
+def serial():
+    return sweep(PROBLEM, {"a": [3, 5]}, COARSE, workers=1)
+
+
+def test_members_equal_direct_runs(serial):
+    # a member is exactly `clawlike run` with the same values
+    direct = clawlike.run(PROBLEM, a=5, **COARSE)
+    member = serial.sel(a=5.0)
+    for key in ("runout_m", "static_time_s", "front_stop_time_s", "back_height_m", "steps"):
+        assert member[key].item() == direct.summary[key], key
+    h, b = direct.q[0], direct.aux[0]
+    assert np.array_equal(member["surface"].values, h + b)
+    assert np.array_equal(member["b"].values, b)
+    assert np.array_equal(serial["x"].values, direct.grid.centers)
+
+
+def test_process_pool_gives_the_same_numbers(serial):
+    pooled = sweep(PROBLEM, {"a": "3,5"}, {"dx": "0.004"}, workers=2)
+    assert equal_members(serial, pooled)
+
+
+def test_failed_members_are_recorded_and_the_rest_complete():
+    ds = sweep(PROBLEM, {"a": [3, -1], "max_steps": [5, 100_000]}, COARSE, workers=2)
+    error = ds["error"]
+    assert error.sel(a=3.0, max_steps=5).item().startswith("NonFiniteStateError: max_steps=5")
+    assert error.sel(a=-1.0, max_steps=100_000).item().startswith("ClawlikeInputError: a must")
+    assert error.sel(a=3.0, max_steps=100_000).item() == ""
+    assert np.isfinite(ds["runout_m"].sel(a=3.0, max_steps=100_000))
+    assert np.isnan(ds["runout_m"].sel(a=-1.0)).all()
+    assert np.isnan(ds["surface"].sel(a=-1.0)).all()
+    assert ds.attrs["members_failed"] == 3
+
+
+def test_cf_file_coordinates_units_and_attributes(tmp_path):
+    out = tmp_path / "sweep.nc"
+    assert (
+        main(
+            [
+                "sweep",
+                PROBLEM,
+                "--vary",
+                "mu=0.3,0.5",
+                "--vary",
+                "Ls=0.2:0.3:2",
+                "--set",
+                "dx=0.004",
+                "--workers",
+                "1",
+                "--quiet",
+                "-o",
+                str(out),
+            ]
+        )
+        == 0
+    )
+    with open(out, "rb") as fh:
+        assert fh.read(4) == b"CDF\x02"  # NETCDF3_64BIT_OFFSET
+    ds = xr.open_dataset(out)
+    assert ds["runout_m"].dims == ("mu", "Ls")
+    assert ds["surface"].dims == ("mu", "Ls", "x")
+    assert ds["Ls"].values.tolist() == [0.2, 0.3]
+    for name in [*ds.data_vars, "mu", "Ls", "x"]:
+        assert ds[name].attrs.get("long_name"), name
+        if name != "error":
+            assert ds[name].attrs.get("units"), name
+    assert ds.attrs["Conventions"] == "CF-1.11"
+    assert "--vary mu=0.3,0.5" in ds.attrs["history"]
+    assert ds.attrs["fixed_dx"] == 0.004
+    assert ds.attrs["param_a"] == 7.0 and "param_mu" not in ds.attrs
+    assert not members_path(out).exists()
+
+
+def test_grid_changing_parameter_pads_profiles(tmp_path):
+    ds = sweep(PROBLEM, {"length": [1.0, 2.0]}, {"dx": 0.01}, workers=1)
+    assert ds["surface"].shape == (2, 200)
+    assert ds["x_member"].attrs["units"] == "m"
+    assert np.isnan(ds["surface"].sel(length=1.0).values[100:]).all()
+    assert np.isfinite(ds["surface"].sel(length=2.0).values).all()
+
+
+def _command(out, *extra):
+    return [
+        sys.executable,
+        "-m",
+        "clawlike.cli",
+        "sweep",
+        PROBLEM,
+        "--vary",
+        "a=3,4,5,7,10,14,20",
+        "--set",
+        "dx=0.004",
+        "--workers",
+        "1",
+        "-o",
+        str(out),
+        "--quiet",
+        "--keep-members",
+        *extra,
+    ]
+
+
+def test_killed_sweep_resumes_without_recomputing(tmp_path):
+    out = tmp_path / "killed.nc"
+    members = members_path(out)
+    process = subprocess.Popen(_command(out), stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and len(list(members.glob("member-*.json"))) < 2:
+        time.sleep(0.01)
+    process.send_signal(signal.SIGKILL)
+    process.wait(timeout=30)
+    before = {p.name: json.loads(p.read_text()) for p in members.glob("member-*.json")}
+    assert 2 <= len(before) < 7 and not out.exists()
+    finished = subprocess.run(
+        _command(out, "--resume"), capture_output=True, text=True, timeout=120
+    )
+    assert finished.returncode == 0, finished.stderr
+    after = {p.name: json.loads(p.read_text()) for p in members.glob("member-*.json")}
+    assert len(after) == 7
+    for name, record in before.items():  # same pid and completion stamp: not run again
+        assert after[name]["completed_utc"] == record["completed_utc"]
+        assert after[name]["pid"] == record["pid"]
+    ds = xr.open_dataset(out)
+    assert ds.attrs["members_reused"] == len(before)
+    assert ds.attrs["members_computed"] == 7 - len(before)
+    assert (ds["error"].values == "").all()
+
+
+def test_resume_refuses_a_different_sweep(tmp_path, capsys):
+    out = tmp_path / "s.nc"
+    args = ["sweep", PROBLEM, "--set", "dx=0.004", "--workers", "1", "--quiet", "-o", str(out)]
+    assert main([*args, "--vary", "a=3", "--keep-members"]) == 0
+    assert main([*args, "--vary", "a=3", "--resume"]) == 0  # done: nothing to run
+    assert main([*args, "--vary", "a=4", "--resume"]) == 2
+    assert "holds a different sweep" in capsys.readouterr().err
+
+
+def test_parse_vary():
+    assert parse_vary("a=3,5") == ("a", ["3", "5"])
+    assert parse_vary("Ls=0.05:0.4:4") == ("Ls", [0.05, 0.166666666667, 0.283333333333, 0.4])
+    assert parse_vary("a=2:9:1") == ("a", [2.0])
+
+
+@pytest.mark.parametrize(
+    ("vary", "message"),
+    [
+        ("mu2=0.1,0.2", "did you mean 'mu'"),
+        ("a", "--vary expects key=v1,v2"),
+        ("a=1:2", "a range is start:stop:count"),
+        ("a=1:2:x", "integer count"),
+        ("a=1:2:0", "count must be at least 1"),
+        ("a=", "empty list"),
+        ("a=3,,5", "empty value"),
+        ("a=3,x", "a must be a number"),
+        ("a=3,3", "repeated values"),
+    ],
+)
+def test_bad_vary_is_a_one_line_error(vary, message, capsys):
+    assert main(["sweep", PROBLEM, "--vary", vary, "--workers", "1"]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_scheduler_without_dask_says_how_to_install(monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "dask", None)
+    monkeypatch.setitem(sys.modules, "dask.distributed", None)
+    assert main(["sweep", PROBLEM, "--vary", "a=3", "--scheduler", "local"]) == 2
+    assert 'pip install "clawlike[dask]"' in capsys.readouterr().err
+    with pytest.raises(ClawlikeInputError, match="clawlike\\[dask\\]"):
+        sweep(PROBLEM, {"a": [3]}, scheduler="tcp://127.0.0.1:1")
+
+
+# last: dask leaves threads behind, after which process pools spawn instead of fork
+def test_dask_local_cluster_gives_the_same_numbers(serial):
+    pytest.importorskip("dask.distributed")
+    distributed = sweep(PROBLEM, {"a": [3, 5]}, COARSE, workers=2, scheduler="local")
+    assert equal_members(serial, distributed)

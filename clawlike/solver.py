@@ -247,7 +247,7 @@ class Simulation:
         if self._window_kernel is not None:
             smax = self._window_kernel(qw, views[5], self._params, waves, speeds, amdq, apdq)
             self._last = (qw, waves, speeds, amdq, apdq)
-            return smax * dt / self._dx
+            return smax * (dt / self._dx)
         if self._kernel is not None:
             self._kernel(q_l, q_r, aux_l, aux_r, self._params, waves, speeds, amdq, apdq)
         else:

@@ -55,6 +55,23 @@ BAD_COMMANDS = [
     (["run", "dam-break", "--resume"], "--resume needs -o"),
     (["run", "dam-break", "--nx", "ten"], "invalid int value"),
     (["frobnicate"], "invalid choice"),
+    (["run", "sedimenting-collapse", "--set", "a=0"], "a must be > 0.0"),
+    (["run", "sedimenting-collapse", "--set", "a=-3"], "a must be > 0.0"),
+    (["run", "sedimenting-collapse", "--set", "mu=-0.1"], "mu must be >= 0.0"),
+    (["run", "sedimenting-collapse", "--set", "Ls=-1"], "Ls must be >= 0.0"),
+    (["run", "sedimenting-collapse", "--set", "x0=-1"], "x0 must be > 0.0"),
+    (["run", "sedimenting-collapse", "--set", "length=0"], "length must be > 0.0"),
+    (["run", "sedimenting-collapse", "--set", "wedge=curvy"], "did you mean 'curved'"),
+    (["run", "sedimenting-collapse", "--set", "friction=pouliqen"], "did you mean 'pouliquen'"),
+    (["run", "sedimenting-collapse", "--set", "rain_momentum=perhaps"], "must be true or false"),
+    (["run", "sedimenting-collapse", "--set", "mu=inf"], "mu must be finite"),
+    (["run", "mangeney", "--set", "theta=95"], "theta must be <= 89.0"),
+    (["info", "/nonexistent/run.nc"], "no such file"),
+    (["plot", "/nonexistent/run.nc"], "no such file"),
+    (["run", "--from", "/nonexistent/run.nc"], "no such file"),
+    (["run", "dam-break", "-o", "/nonexistent/dir/out.nc"], "does not exist"),
+    (["convergence", "dam-break", "--nx", "10,abc"], "--nx expects a comma list"),
+    (["convergence", "lake-at-rest", "--nx", "10,20"], "has no exact solution"),
 ]
 
 
@@ -137,3 +154,20 @@ def test_nonfinite_run_exits_nonzero_from_cli(capsys):
     assert main(["run", "poisoned-advection", "--nx", "100", "--quiet"]) == 3
     err = capsys.readouterr().err
     assert "cell 37" in err and len(err.strip().splitlines()) == 1
+
+
+def test_files_that_are_not_clawlike_output(tmp_path, capsys):
+    text = tmp_path / "notes.txt"
+    text.write_text("not netCDF")
+    foreign = tmp_path / "foreign.nc"
+    import xarray as xr
+
+    xr.Dataset({"a": ("x", np.arange(3.0))}).to_netcdf(foreign)
+    for argv, fragment in [(["info", str(text)], "is not a netCDF file"),
+                           (["plot", str(text)], "is not a netCDF file"),
+                           (["info", str(foreign)], "not written by clawlike"),
+                           (["run", "--from", str(foreign)], "not written by clawlike"),
+                           (["run", "dam-break", "-o", str(foreign)], "add --overwrite")]:
+        assert main(argv) == 2, argv
+        err = capsys.readouterr().err.strip()
+        assert fragment in err and len(err.splitlines()) == 1, (argv, err)

@@ -1,0 +1,86 @@
+"""Property tests (hypothesis): contracts that must hold for every random physical input."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import clawlike
+from clawlike.registry import riemann_solvers
+from clawlike.source_base import SourceContext, advance_source
+
+SHALLOW = [name for name, cls in riemann_solvers.items() if cls.components == ("h", "hu")]
+
+depth = st.one_of(st.just(0.0), st.floats(1e-8, 10.0))
+velocity = st.floats(-5.0, 5.0)
+states = st.lists(st.tuples(depth, velocity, depth, velocity, st.floats(0.0, 2.0),
+                            st.floats(0.0, 2.0)), min_size=1, max_size=20)
+
+
+def arrays(rows, flat_bed):
+    a = np.array(rows, dtype=float).T
+    h_l, u_l, h_r, u_r, b_l, b_r = a
+    if flat_bed:
+        b_r = b_l
+    return (np.array([h_l, h_l * u_l]), np.array([h_r, h_r * u_r]),
+            b_l[None].copy(), b_r[None].copy())
+
+
+@settings(max_examples=60, deadline=None)
+@given(rows=states, name=st.sampled_from(SHALLOW), flat=st.booleans())
+def test_shallow_water_solvers_keep_their_contract(rows, name, flat):
+    solver = riemann_solvers.get(name)(g=9.81)
+    q_l, q_r, aux_l, aux_r = arrays(rows, flat)
+    n = q_l.shape[1]
+    waves, speeds, amdq, apdq = solver.solve(q_l, q_r, aux_l, aux_r)
+    assert waves.shape == (2, solver.num_waves, n)
+    assert speeds.shape == (solver.num_waves, n)
+    assert amdq.shape == apdq.shape == (2, n)
+    for out in (waves, speeds, amdq, apdq):
+        assert np.all(np.isfinite(out))
+    if flat:
+        flux_jump = solver.flux(q_r, aux_r) - solver.flux(q_l, aux_l)
+        scale = 1.0 + np.abs(solver.flux(q_l, aux_l)) + np.abs(solver.flux(q_r, aux_r))
+        if solver.fwave:
+            assert np.all(np.abs(waves.sum(axis=1) - flux_jump) <= 1e-12 * scale)
+        elif solver.conservative:
+            assert np.all(np.abs(amdq + apdq - flux_jump) <= 1e-12 * scale)
+    kernel = solver.kernel()
+    if kernel is not None:
+        out = [np.zeros_like(waves), np.zeros_like(speeds), np.zeros_like(amdq),
+               np.zeros_like(apdq)]
+        kernel[0](q_l, q_r, aux_l, aux_r, kernel[1], *out)
+        for a, b in zip(out, (waves, speeds, amdq, apdq), strict=True):
+            np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 2**31), mu=st.floats(0.0, 1.0), ls=st.floats(0.0, 0.5),
+       a=st.floats(0.5, 20.0), wedge=st.sampled_from(["curved", "straight", "none"]),
+       t=st.floats(0.0, 1.0), dt=st.floats(1e-5, 1e-2), theta=st.floats(0.0, 40.0),
+       integrator=st.sampled_from(["exact", "euler", "rk2"]))
+def test_random_source_steps_keep_depth_and_mass_budget(seed, mu, ls, a, wedge, t, dt, theta,
+                                                         integrator):
+    """Every granular source step keeps h >= 0, and ∫(h + b) changes only by what the
+    sources declare they add (rain) or clip (positivity), to round-off."""
+    problem, run_settings = clawlike.configure(
+        "sedimenting-collapse", {"mu": mu, "Ls": ls, "a": a, "wedge": wedge, "theta": theta,
+                                 "dx": 0.01, "integrator": integrator})
+    grid = problem.grid(run_settings.nx, run_settings.dx)
+    rng = np.random.default_rng(seed)
+    h = np.where(rng.random(grid.num_cells) < 0.3, 0.0, rng.uniform(0.0, 0.5, grid.num_cells))
+    q = np.asfortranarray([h, h * rng.uniform(-3.0, 3.0, grid.num_cells)])
+    aux = np.asfortranarray(rng.uniform(0.0, 0.2, (1, grid.num_cells)))
+    budget = {"added": 0.0}
+    for source in problem.sources(run_settings):
+        before = (q[0].sum() + aux[0].sum()) * grid.dx
+        added = budget.get("added", 0.0) + budget.get("clipped", 0.0)
+        ctx = SourceContext(q, aux, grid.centers, grid.dx, slice(0, grid.num_cells),
+                            source.initial_memory(), budget)
+        advance_source(source, ctx, t, dt, run_settings.integrator)
+        assert np.all(np.isfinite(q))
+        assert q[0].min() >= 0.0, type(source).__name__
+        after = (q[0].sum() + aux[0].sum()) * grid.dx
+        declared = budget.get("added", 0.0) + budget.get("clipped", 0.0) - added
+        assert abs(after - before - declared) <= 1e-12 * max(1.0, before), type(source).__name__

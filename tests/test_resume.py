@@ -21,9 +21,11 @@ from clawlike import output
 from clawlike.cli import main
 from clawlike.output import RunInterrupted, open_run, partial_path, run_to_file
 
-#: ~1.5 s of start-up (imports, compiled-kernel cache) and ~1.5 s of run, so that
-#: kills land before, during and after the run.
-SLOW_RUN = ["run", "dam-break", "--nx", "5000", "--set", "frames=40", "--quiet"]
+#: ~1.5 s of start-up (imports) and a few seconds of run, so that kills land before,
+#: during and after the run. The plain-NumPy kernels keep the run long enough however
+#: fast the compiled path becomes.
+SLOW_RUN = ["run", "dam-break", "--nx", "5000", "--set", "frames=40", "--set", "kernel=numpy",
+            "--quiet"]
 #: Every stored field of the dam break.
 FIELDS = ("time", "h", "hu", "b", "u", "surface", "mass")
 

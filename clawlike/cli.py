@@ -110,9 +110,14 @@ def cmd_show(args: argparse.Namespace) -> int:
     for row in cls.describe_parameters():
         extra = ""
         if row["choices"]:
-            extra = f" one of {'|'.join(map(str, row['choices']))}"
-        elif row["minimum"] is not None or row["maximum"] is not None:
-            extra = f" range [{row['minimum']}, {row['maximum']}]"
+            extra = f" (one of {'|'.join(map(str, row['choices']))})"
+        else:
+            bounds = []
+            if row["minimum"] is not None:
+                bounds.append(f"{'>' if row['exclusive_minimum'] else '>='} {row['minimum']:g}")
+            if row["maximum"] is not None:
+                bounds.append(f"<= {row['maximum']:g}")
+            extra = f" ({', '.join(bounds)})" if bounds else ""
         units = f" [{row['units']}]" if row["units"] else ""
         print(f"  {row['name']:<24} = {row['default']!s:<10}{units}  {row['help']}{extra}")
     defaults = RunSettings(**{k: v for k, v in cls.defaults.items()

@@ -221,6 +221,7 @@ class Problem:
             rows.append({"name": f.name, "default": f.default, "units": f.metadata.get("units", ""),
                          "help": f.metadata.get("help", ""),
                          "minimum": f.metadata.get("minimum"),
+                         "exclusive_minimum": f.metadata.get("exclusive_minimum", False),
                          "maximum": f.metadata.get("maximum"),
                          "choices": f.metadata.get("choices")})
         return rows

@@ -108,25 +108,7 @@ def update_compiled(q, waves, speeds, amdq, apdq, dtdx, second_order, limiter, f
     if second_order:
         correction = np.zeros((num_eqn, m - 1))
         for j in range(first - 1, last):  # interfaces touching updated cells
-            for p in range(num_waves):
-                s = speeds[p, j]
-                wnorm2 = 0.0
-                for k in range(num_eqn):
-                    wnorm2 += waves[k, p, j] * waves[k, p, j]
-                if wnorm2 == 0.0:
-                    continue
-                upwind = j - 1 if s > 0.0 else j + 1
-                dot = 0.0
-                for k in range(num_eqn):
-                    dot += waves[k, p, upwind] * waves[k, p, j]
-                phi = phi_scalar(dot / wnorm2, limiter)
-                factor = 1.0 - dtdx * abs(s)
-                if fwave:
-                    factor *= 0.5 * phi * (1.0 if s > 0.0 else (-1.0 if s < 0.0 else 0.0))
-                else:
-                    factor *= 0.5 * phi * abs(s)
-                for k in range(num_eqn):
-                    correction[k, j] += factor * waves[k, p, j]
+            _correction_at(waves, speeds, j, dtdx, limiter, fwave, correction[:, j])
         for i in range(first, last):
             for k in range(num_eqn):
                 q[k, i] -= dtdx * (

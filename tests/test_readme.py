@@ -14,7 +14,8 @@ def python_blocks() -> list[str]:
     return re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
 
 
-def test_readme_python_examples_execute():
+def test_readme_python_examples_execute(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # the examples write files
     blocks = python_blocks()
     assert len(blocks) >= 2
     for number, block in enumerate(blocks):

@@ -6,8 +6,8 @@ second order (limiter ``mc``, the RunSettings default). Per run: relative L1 err
 (``l1_error_rel``), numerical front (``front_position_m``: right edge of the furthest
 cell with h > 1e-4 m) minus the exact front x_f = 2 c0 t + m t²/2
 (``exact_front_position_m``), in metres and relative to x_f, the observed orders of both
-errors between successive grids, and min h of the final state (order 2 is not positivity
-preserving and ``mangeney`` adds no clip).
+errors between successive grids, and min h of the final state (a positivity check: at order
+2 the correction fluxes are withdrawn around cells they would empty, so it should be ≥ 0).
 
 The exact profile reaches h = h_front at x_f − t·sqrt(9 g cosθ h_front), 0.26 m behind x_f;
 that offset is printed once and is far below the numerical front errors.
@@ -30,32 +30,39 @@ DX = (5.0, 1.0, 0.5, 0.1)
 ANALYSIS = """## Why the front error is large and converges slowly
 
 Both errors decrease with Δx, except the first-order front error from Δx = 5 m to 1 m
-(−13.5 m → −14.5 m; −15.5 m at Δx = 2 m). Investigation (not a set-up problem: the domain
-holds the whole rarefaction, [−23.8, 93.5] m at t = 3 s, and the same lag appears without
-friction):
+(−13.5 m → −14.5 m; −15.5 m at Δx = 2 m). At Δx = 5 m the second-order front (70 m,
+error −23.5 m) is one 5 m cell behind the first-order one; from Δx = 1 m on, second order has
+the smaller front error (−12.5, −9.0, −3.8 m against −14.5, −11.5, −6.8 m). Investigation
+(not a set-up problem: the domain holds the whole rarefaction, [−23.8, 93.5] m at t = 3 s,
+and the same lag appears without friction):
 
-- The numerical front lags the exact front at every resolution, and by the same amount for
-  every solver (roe, hlle, fwave, hydrostatic-hll all give −8 to −9 m at Δx = 0.25 m), and in
-  a frictionless Ritter dam break with the same h0 and g cosθ (−15.2, −12.2, −9.5, −6.8, −5.3 m at
-  Δx = 1, 0.5, 0.25, 0.1, 0.05 m). It is the usual smearing of a dry front whose exact depth
-  vanishes like (x_f − x)²: the mass-weighted velocity of the thin front cells lags the tip
-  speed u + 2c = 2c0 + m t. Their u + 2c is also what sets Δt.
+- The numerical front lags the exact front at every resolution, and by a similar amount for
+  every solver (at Δx = 0.25 m: −8.3 to −9.3 m at first order, −4.3 to −6.3 m at second
+  order for roe, hlle, fwave, hydrostatic-hll), and in a frictionless Ritter dam break with
+  the same h0 and g cosθ (first order: −15.2, −12.2, −9.5, −6.8, −5.3 m at Δx = 1, 0.5, 0.25,
+  0.1, 0.05 m). It is the usual smearing of a dry front whose exact depth vanishes like
+  (x_f − x)²: the mass-weighted velocity of the thin front cells lags the tip speed
+  u + 2c = 2c0 + m t. Their u + 2c is also what sets Δt.
 - At CFL 0.9 on the coarse grids the wet region advances exactly one cell per step (Δx = 5 m:
   16 steps, front at 80 m = 16 cells; Δx = 2 and 1 m: also at 80 m for h > 1e-6 m). The front
   there is fixed by the step count, not by Δx, so between Δx = 5 and 1 m the error does not
   change (threshold 1e-6 m) or changes by less than one coarse cell (threshold 1e-4 m).
   Lowering the CFL removes that limit (table above).
 - The front is a cell edge, so it is known only to ±Δx (±5 m at Δx = 5 m).
-- Asymptotically the front error falls like Δx^0.33 at first order and like Δx^0.5 at second
-  order (extra runs: first order −6.84, −5.34, −4.22 m and second order −3.84, −2.59, −1.94 m
-  at Δx = 0.1, 0.05, 0.025 m). The threshold h_front = 1e-4 m accounts for only 0.26 m of it.
-- Second order needs nothing special to run with hydrostatic-hll, but it is not positivity
-  preserving and `mangeney` adds no positivity clip: the final h goes down to −2.2e-4 m
-  (Δx = 1 m, mc limiter). With `roe` at second order the negative depths grow and the run
-  stalls (see work_precision.md).
+- Asymptotically the front error falls like Δx^0.35 at first order and like Δx^0.4 at second
+  order (extra runs: first order −6.84, −5.34, −4.22 m and second order −3.84, −2.79, −2.17 m
+  at Δx = 0.1, 0.05, 0.025 m; p = 0.36, 0.34 and 0.46, 0.36). The threshold h_front = 1e-4 m
+  accounts for only 0.26 m of it. The L1 error keeps p ≈ 0.77 and 0.99 (rel. 8.1e-4 and
+  2.3e-4 at Δx = 0.025 m).
+- Positivity: the final min h is 0 at every Δx at both orders (table). Second order with the
+  mc limiter no longer produces negative depths next to the dry front, because the
+  wave-propagation update withdraws the second-order correction fluxes around any cell they
+  would empty; the same holds for roe, hlle and fwave at order 2 (min h = 0 at nx = 160, 640,
+  2560 and at Δx = 0.25 m). `roe` at second order now runs to the end (see
+  work_precision.md).
 
 Costs: every run takes well under a second (Δx = 0.1 m, 1600 cells, about 1000 steps: about
-0.13 s), because the active window skips the dry cells."""
+0.05 s at either order), because the active window skips the dry cells."""
 ORDERS = (1, 2)
 
 

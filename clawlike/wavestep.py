@@ -101,8 +101,9 @@ def update_compiled(q, waves, speeds, amdq, apdq, dtdx, second_order, limiter, f
     num_waves = speeds.shape[0]
     first, last = NUM_GHOST, m - NUM_GHOST  # updated cells: first .. last-1
     if second_order and num_eqn == 2 and num_waves == 2:
-        finite = _update_two_by_two(q, waves, speeds, amdq, apdq, dtdx, limiter, fwave)
-        if positive >= 0:
+        finite, negative = _update_two_by_two(q, waves, speeds, amdq, apdq, dtdx, limiter,
+                                              fwave, positive)
+        if negative:
             withdraw_corrections(q, waves, speeds, dtdx, limiter, fwave, positive)
         return finite
     if second_order:
@@ -212,15 +213,16 @@ def _limited_factor(w_h, w_hu, up_h, up_hu, s, dtdx, limiter, fwave):
 
 
 @numba.njit(cache=True)
-def _update_two_by_two(q, waves, speeds, amdq, apdq, dtdx, limiter, fwave):
+def _update_two_by_two(q, waves, speeds, amdq, apdq, dtdx, limiter, fwave, positive):
     """:func:`update_compiled` for two equations and two waves (shallow water), unrolled.
 
     The correction flux of interface j is kept from one cell to the next, so
-    each interface is limited once.
+    each interface is limited once. Returns (all finite, some q[positive] < 0).
     """
     m = q.shape[1]
     first, last = NUM_GHOST, m - NUM_GHOST
     finite = True
+    negative = False
     left_h = 0.0
     left_hu = 0.0
     for j in range(first - 1, last):
@@ -238,9 +240,11 @@ def _update_two_by_two(q, waves, speeds, amdq, apdq, dtdx, limiter, fwave):
             q[0, i] -= dtdx * (apdq[0, i - 1] + amdq[0, i] + corr_h - left_h)
             q[1, i] -= dtdx * (apdq[1, i - 1] + amdq[1, i] + corr_hu - left_hu)
             finite &= math.isfinite(q[0, i]) and math.isfinite(q[1, i])
+            if positive >= 0:
+                negative |= q[positive, i] < 0.0
         left_h = corr_h
         left_hu = corr_hu
-    return finite
+    return finite, negative
 
 
 def update_numpy(q, waves, speeds, amdq, apdq, dtdx, second_order, limiter_name, fwave,

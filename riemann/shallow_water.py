@@ -155,13 +155,32 @@ def _velocity_1(h, hu, dry_tolerance):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _roe_average_1(h_l, u_l, h_r, u_r, g, dry_tolerance):
-    root_l = math.sqrt(max(h_l, 0.0))
-    root_r = math.sqrt(max(h_r, 0.0))
+def _roots_1(h, g):
+    """√max(h, 0) and c = √(g max(h, 0)) of one depth."""
+    return math.sqrt(max(h, 0.0)), math.sqrt(g * max(h, 0.0))
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _cell_1(h, hu, g, tol):
+    """Per-cell quantities of the Roe and HLL kernels: u, √max(h, 0), √(g max(h, 0))."""
+    root, c = _roots_1(h, g)
+    return _velocity_1(h, hu, tol), root, c
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _roe_speeds_1(h_l, u_l, root_l, h_r, u_r, root_r, g, dry_tolerance):
+    """Roe û and ĉ (as :func:`_roe_average`) given root = √max(h, 0) of each side."""
     denominator = root_l + root_r
     u_hat = (root_l * u_l + root_r * u_r) / denominator if denominator > 0.0 else 0.0
     c_hat = math.sqrt(g * max(0.5 * (h_l + h_r), dry_tolerance))
     return u_hat, c_hat
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _roe_average_1(h_l, u_l, h_r, u_r, g, dry_tolerance):
+    root_l = math.sqrt(max(h_l, 0.0))
+    root_r = math.sqrt(max(h_r, 0.0))
+    return _roe_speeds_1(h_l, u_l, root_l, h_r, u_r, root_r, g, dry_tolerance)
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -174,19 +193,110 @@ def _fwave_split_1(speed):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _hydrostatic_hll_1(h_l, hu_l, h_r, hu_r, hstar_l, hstar_r, g, tol):
-    """Scalar twin of :func:`_hydrostatic_hll` for one interface.
+def _store_1(out, i, waves, speeds, amdq, apdq):
+    """Write one interface's results into column i of the kernel outputs.
+
+    ``out = (w1_h, w1_hu, w2_h, w2_hu, s1, s2, amdq_h, amdq_hu, apdq_h, apdq_hu)``,
+    as returned by :func:`_roe_interface` and :func:`_hll_interface`.
+    """
+    (
+        waves[DEPTH, WAVE_1, i],
+        waves[MOMENTUM, WAVE_1, i],
+        waves[DEPTH, WAVE_2, i],
+        waves[MOMENTUM, WAVE_2, i],
+        speeds[WAVE_1, i],
+        speeds[WAVE_2, i],
+        amdq[DEPTH, i],
+        amdq[MOMENTUM, i],
+        apdq[DEPTH, i],
+        apdq[MOMENTUM, i],
+    ) = out
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _max_speed_1(smax, s1, s2):
+    """max(smax, |s1|, |s2|) for the window kernels, or NaN if s1 or s2 is NaN."""
+    if s1 != s1 or s2 != s2:
+        return np.nan
+    return max(smax, abs(s1), abs(s2))
+
+
+# inline="always" (Numba-IR inlining): left to LLVM, this call was not inlined and
+# the Roe kernels ran ~1.5-2x slower; _hll_interface is inlined by LLVM as it is.
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _roe_interface(h_l, hu_l, u_l, root_l, c_l, h_r, hu_r, u_r, root_r, c_r, g, tol, entropy_fix):
+    """Roe waves, speeds and fluctuations at one interface (see ShallowWaterRoe Notes).
+
+    Scalar twin of :meth:`ShallowWaterRoe.solve`. The per-cell quantities
+    u = hu/h (0 where h <= tol), root = √max(h, 0) and c = √(g max(h, 0)) of
+    each side are arguments (from :func:`_cell_1`), so that :func:`_roe_kernel`
+    computes them per interface and :func:`_roe_window_kernel` once per cell,
+    with the same arithmetic. c_l and c_r are used only by the entropy fix.
 
     Returns (w1_h, w1_hu, w2_h, w2_hu, s1, s2, amdq_h, amdq_hu, apdq_h, apdq_hu).
     """
-    u_l = _velocity_1(h_l, hu_l, tol)
-    u_r = _velocity_1(h_r, hu_r, tol)
+    u_hat, c_hat = _roe_speeds_1(h_l, u_l, root_l, h_r, u_r, root_r, g, tol)
+    s1 = u_hat - c_hat
+    s2 = u_hat + c_hat
+    dh = h_r - h_l
+    dhu = hu_r - hu_l
+    half_inv_c = 0.5 / c_hat
+    alpha_1 = (s2 * dh - dhu) * half_inv_c
+    alpha_2 = (dhu - s1 * dh) * half_inv_c
+    w1_hu = alpha_1 * s1
+    w2_hu = alpha_2 * s2
+    left_1 = min(s1, 0.0)
+    right_1 = max(s1, 0.0)
+    left_2 = min(s2, 0.0)
+    right_2 = max(s2, 0.0)
+    if entropy_fix:
+        h_m = h_l + alpha_1
+        u_m = _velocity_1(h_m, hu_l + w1_hu, tol)
+        c_m = math.sqrt(g * max(h_m, 0.0))
+        lam_l = u_l - c_l
+        lam_r = u_m - c_m
+        if lam_l < 0.0 and lam_r > 0.0:
+            beta = (lam_r - s1) / (lam_r - lam_l)
+            left_1 = beta * lam_l
+            right_1 = (1.0 - beta) * lam_r
+        lam_l = u_m + c_m
+        lam_r = u_r + c_r
+        if lam_l < 0.0 and lam_r > 0.0:
+            beta = (lam_r - s2) / (lam_r - lam_l)
+            left_2 = beta * lam_l
+            right_2 = (1.0 - beta) * lam_r
+    return (
+        alpha_1,
+        w1_hu,
+        alpha_2,
+        w2_hu,
+        s1,
+        s2,
+        left_1 * alpha_1 + left_2 * alpha_2,
+        left_1 * w1_hu + left_2 * w2_hu,
+        right_1 * alpha_1 + right_2 * alpha_2,
+        right_1 * w1_hu + right_2 * w2_hu,
+    )
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _hll_interface(
+    h_l, hu_l, u_l, hstar_l, root_l, c_l, h_r, hu_r, u_r, hstar_r, root_r, c_r, g, tol
+):
+    """HLLE on reconstructed depths at one interface (scalar twin of :func:`_hydrostatic_hll`).
+
+    h, hu, u = hu/h (0 where h <= tol) are the cell's; hstar is the
+    reconstructed depth and root = √max(hstar, 0), c = √(g max(hstar, 0)) are
+    taken as arguments so that :func:`_hydrostatic_hll_window_kernel` can
+    reuse each cell's values where hstar = h.
+
+    Returns (w1_h, w1_hu, w2_h, w2_hu, s1, s2, amdq_h, amdq_hu, apdq_h, apdq_hu).
+    """
+    # Reconstructed momentum h* u, keeping hu bit-for-bit where nothing changed.
     hustar_l = hu_l if (hstar_l == h_l and h_l > tol) else hstar_l * u_l
     hustar_r = hu_r if (hstar_r == h_r and h_r > tol) else hstar_r * u_r
 
-    c_l = math.sqrt(g * max(hstar_l, 0.0))
-    c_r = math.sqrt(g * max(hstar_r, 0.0))
-    u_hat, c_hat = _roe_average_1(hstar_l, u_l, hstar_r, u_r, g, tol)
+    u_hat, c_hat = _roe_speeds_1(hstar_l, u_l, root_l, hstar_r, u_r, root_r, g, tol)
     s1 = min(u_l - c_l, u_hat - c_hat)
     s2 = max(u_r + c_r, u_hat + c_hat)
     if hstar_l <= tol:
@@ -208,6 +318,7 @@ def _hydrostatic_hll_1(h_l, hu_l, h_r, hu_r, hstar_l, hstar_r, g, tol):
     left_2 = min(s2, 0.0)
     right_1 = max(s1, 0.0)
     right_2 = max(s2, 0.0)
+    # (1, u) times the momentum the reconstruction removed, plus the HLLE fluctuations.
     lost_l = hustar_l - hu_l
     lost_r = hu_r - hustar_r
     return (
@@ -221,6 +332,21 @@ def _hydrostatic_hll_1(h_l, hu_l, h_r, hu_r, hstar_l, hstar_r, g, tol):
         lost_l * u_l + (left_1 * w1_hu + left_2 * w2_hu),
         lost_r + (right_1 * w1_h + right_2 * w2_h),
         lost_r * u_r + (right_1 * w1_hu + right_2 * w2_hu),
+    )
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _hydrostatic_hll_1(h_l, hu_l, h_r, hu_r, hstar_l, hstar_r, g, tol):
+    """Scalar twin of :func:`_hydrostatic_hll` for one interface (see :func:`_hll_interface`).
+
+    Returns (w1_h, w1_hu, w2_h, w2_hu, s1, s2, amdq_h, amdq_hu, apdq_h, apdq_hu).
+    """
+    u_l = _velocity_1(h_l, hu_l, tol)
+    u_r = _velocity_1(h_r, hu_r, tol)
+    root_l, c_l = _roots_1(hstar_l, g)
+    root_r, c_r = _roots_1(hstar_r, g)
+    return _hll_interface(
+        h_l, hu_l, u_l, hstar_l, root_l, c_l, h_r, hu_r, u_r, hstar_r, root_r, c_r, g, tol
     )
 
 
@@ -401,59 +527,22 @@ def _roe_kernel(q_l, q_r, aux_l, aux_r, params, waves, speeds, amdq, apdq):
         hu_l = q_l[MOMENTUM, i]
         h_r = q_r[DEPTH, i]
         hu_r = q_r[MOMENTUM, i]
-        u_l = _velocity_1(h_l, hu_l, tol)
-        u_r = _velocity_1(h_r, hu_r, tol)
-        u_hat, c_hat = _roe_average_1(h_l, u_l, h_r, u_r, g, tol)
-        s1 = u_hat - c_hat
-        s2 = u_hat + c_hat
-        dh = h_r - h_l
-        dhu = hu_r - hu_l
-        half_inv_c = 0.5 / c_hat
-        alpha_1 = (s2 * dh - dhu) * half_inv_c
-        alpha_2 = (dhu - s1 * dh) * half_inv_c
-        w1_hu = alpha_1 * s1
-        w2_hu = alpha_2 * s2
-        left_1 = min(s1, 0.0)
-        right_1 = max(s1, 0.0)
-        left_2 = min(s2, 0.0)
-        right_2 = max(s2, 0.0)
-        if entropy_fix:
-            h_m = h_l + alpha_1
-            u_m = _velocity_1(h_m, hu_l + w1_hu, tol)
-            c_m = math.sqrt(g * max(h_m, 0.0))
-            c_l = math.sqrt(g * max(h_l, 0.0))
-            c_r = math.sqrt(g * max(h_r, 0.0))
-            lam_l = u_l - c_l
-            lam_r = u_m - c_m
-            if lam_l < 0.0 and lam_r > 0.0:
-                beta = (lam_r - s1) / (lam_r - lam_l)
-                left_1 = beta * lam_l
-                right_1 = (1.0 - beta) * lam_r
-            lam_l = u_m + c_m
-            lam_r = u_r + c_r
-            if lam_l < 0.0 and lam_r > 0.0:
-                beta = (lam_r - s2) / (lam_r - lam_l)
-                left_2 = beta * lam_l
-                right_2 = (1.0 - beta) * lam_r
-        waves[DEPTH, WAVE_1, i] = alpha_1
-        waves[MOMENTUM, WAVE_1, i] = w1_hu
-        waves[DEPTH, WAVE_2, i] = alpha_2
-        waves[MOMENTUM, WAVE_2, i] = w2_hu
-        speeds[WAVE_1, i] = s1
-        speeds[WAVE_2, i] = s2
-        amdq[DEPTH, i] = left_1 * alpha_1 + left_2 * alpha_2
-        amdq[MOMENTUM, i] = left_1 * w1_hu + left_2 * w2_hu
-        apdq[DEPTH, i] = right_1 * alpha_1 + right_2 * alpha_2
-        apdq[MOMENTUM, i] = right_1 * w1_hu + right_2 * w2_hu
+        u_l, root_l, c_l = _cell_1(h_l, hu_l, g, tol)
+        u_r, root_r, c_r = _cell_1(h_r, hu_r, g, tol)
+        out = _roe_interface(
+            h_l, hu_l, u_l, root_l, c_l, h_r, hu_r, u_r, root_r, c_r, g, tol, entropy_fix
+        )
+        _store_1(out, i, waves, speeds, amdq, apdq)
 
 
 @numba.njit(cache=True, error_model="numpy")
 def _roe_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
     """:func:`_roe_kernel` on interfaces i+1/2 of a window ``q`` (cells i, i+1); returns max|s|.
 
-    The arithmetic is that of :func:`_roe_kernel`, operation for operation, so
-    the results are identical; the per-cell quantities (u, √h, √(g h)) are
-    carried from one interface to the next instead of being computed twice.
+    Both kernels call :func:`_roe_interface` with the per-cell quantities
+    (u, √h, √(g h)) of :func:`_cell_1`, so the results are identical; here
+    they are carried from one interface to the next instead of being computed
+    twice. max|s| is NaN if a speed is NaN.
     """
     g = params[PARAM_GRAVITY]
     tol = params[PARAM_DRY_TOLERANCE]
@@ -461,61 +550,18 @@ def _roe_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
     smax = 0.0
     h_r = q[DEPTH, 0]
     hu_r = q[MOMENTUM, 0]
-    u_r = _velocity_1(h_r, hu_r, tol)
-    root_r = math.sqrt(max(h_r, 0.0))
-    c_r = math.sqrt(g * max(h_r, 0.0))
+    u_r, root_r, c_r = _cell_1(h_r, hu_r, g, tol)
     for i in range(q.shape[1] - 1):
         h_l, hu_l, u_l, root_l, c_l = h_r, hu_r, u_r, root_r, c_r
         h_r = q[DEPTH, i + 1]
         hu_r = q[MOMENTUM, i + 1]
-        u_r = _velocity_1(h_r, hu_r, tol)
-        root_r = math.sqrt(max(h_r, 0.0))
-        c_r = math.sqrt(g * max(h_r, 0.0))
-        denominator = root_l + root_r
-        u_hat = (root_l * u_l + root_r * u_r) / denominator if denominator > 0.0 else 0.0
-        c_hat = math.sqrt(g * max(0.5 * (h_l + h_r), tol))
-        s1 = u_hat - c_hat
-        s2 = u_hat + c_hat
-        dh = h_r - h_l
-        dhu = hu_r - hu_l
-        half_inv_c = 0.5 / c_hat
-        alpha_1 = (s2 * dh - dhu) * half_inv_c
-        alpha_2 = (dhu - s1 * dh) * half_inv_c
-        w1_hu = alpha_1 * s1
-        w2_hu = alpha_2 * s2
-        left_1 = min(s1, 0.0)
-        right_1 = max(s1, 0.0)
-        left_2 = min(s2, 0.0)
-        right_2 = max(s2, 0.0)
-        if entropy_fix:
-            h_m = h_l + alpha_1
-            u_m = _velocity_1(h_m, hu_l + w1_hu, tol)
-            c_m = math.sqrt(g * max(h_m, 0.0))
-            lam_l = u_l - c_l
-            lam_r = u_m - c_m
-            if lam_l < 0.0 and lam_r > 0.0:
-                beta = (lam_r - s1) / (lam_r - lam_l)
-                left_1 = beta * lam_l
-                right_1 = (1.0 - beta) * lam_r
-            lam_l = u_m + c_m
-            lam_r = u_r + c_r
-            if lam_l < 0.0 and lam_r > 0.0:
-                beta = (lam_r - s2) / (lam_r - lam_l)
-                left_2 = beta * lam_l
-                right_2 = (1.0 - beta) * lam_r
-        waves[DEPTH, WAVE_1, i] = alpha_1
-        waves[MOMENTUM, WAVE_1, i] = w1_hu
-        waves[DEPTH, WAVE_2, i] = alpha_2
-        waves[MOMENTUM, WAVE_2, i] = w2_hu
-        speeds[WAVE_1, i] = s1
-        speeds[WAVE_2, i] = s2
-        amdq[DEPTH, i] = left_1 * alpha_1 + left_2 * alpha_2
-        amdq[MOMENTUM, i] = left_1 * w1_hu + left_2 * w2_hu
-        apdq[DEPTH, i] = right_1 * alpha_1 + right_2 * alpha_2
-        apdq[MOMENTUM, i] = right_1 * w1_hu + right_2 * w2_hu
-        smax = max(smax, abs(s1), abs(s2))
-        if s1 != s1 or s2 != s2:
-            smax = np.nan
+        u_r, root_r, c_r = _cell_1(h_r, hu_r, g, tol)
+        out = _roe_interface(
+            h_l, hu_l, u_l, root_l, c_l, h_r, hu_r, u_r, root_r, c_r, g, tol, entropy_fix
+        )
+        _store_1(out, i, waves, speeds, amdq, apdq)
+        smax = _max_speed_1(smax, out[4], out[5])
+        if smax != smax:
             break
     return smax
 
@@ -593,18 +639,8 @@ def _hlle_kernel(q_l, q_r, aux_l, aux_r, params, waves, speeds, amdq, apdq):
     for i in range(q_l.shape[1]):
         h_l = q_l[DEPTH, i]
         h_r = q_r[DEPTH, i]
-        (
-            waves[DEPTH, WAVE_1, i],
-            waves[MOMENTUM, WAVE_1, i],
-            waves[DEPTH, WAVE_2, i],
-            waves[MOMENTUM, WAVE_2, i],
-            speeds[WAVE_1, i],
-            speeds[WAVE_2, i],
-            amdq[DEPTH, i],
-            amdq[MOMENTUM, i],
-            apdq[DEPTH, i],
-            apdq[MOMENTUM, i],
-        ) = _hydrostatic_hll_1(h_l, q_l[MOMENTUM, i], h_r, q_r[MOMENTUM, i], h_l, h_r, g, tol)
+        out = _hydrostatic_hll_1(h_l, q_l[MOMENTUM, i], h_r, q_r[MOMENTUM, i], h_l, h_r, g, tol)
+        _store_1(out, i, waves, speeds, amdq, apdq)
 
 
 @register_riemann("fwave")
@@ -886,38 +922,22 @@ def _hydrostatic_hll_kernel(q_l, q_r, aux_l, aux_r, params, waves, speeds, amdq,
         h_r = q_r[DEPTH, i]
         hstar_l = max(0.0, h_l - max(0.0, b_r - b_l))
         hstar_r = max(0.0, h_r - max(0.0, b_l - b_r))
-        (
-            waves[DEPTH, WAVE_1, i],
-            waves[MOMENTUM, WAVE_1, i],
-            waves[DEPTH, WAVE_2, i],
-            waves[MOMENTUM, WAVE_2, i],
-            speeds[WAVE_1, i],
-            speeds[WAVE_2, i],
-            amdq[DEPTH, i],
-            amdq[MOMENTUM, i],
-            apdq[DEPTH, i],
-            apdq[MOMENTUM, i],
-        ) = _hydrostatic_hll_1(
+        out = _hydrostatic_hll_1(
             h_l, q_l[MOMENTUM, i], h_r, q_r[MOMENTUM, i], hstar_l, hstar_r, g, tol
         )
-
-
-@numba.njit(cache=True, error_model="numpy")
-def _hll_cell(h, hu, g, tol):
-    """Per-cell quantities of the hydrostatic HLL kernels: u, √max(h, 0), √(g max(h, 0))."""
-    return _velocity_1(h, hu, tol), math.sqrt(max(h, 0.0)), math.sqrt(g * max(h, 0.0))
+        _store_1(out, i, waves, speeds, amdq, apdq)
 
 
 @numba.njit(cache=True, error_model="numpy")
 def _hydrostatic_hll_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
     """:func:`_hydrostatic_hll_kernel` on interfaces i+1/2 of a window (cells i, i+1).
 
-    Returns max|s| (NaN if a speed is NaN). The arithmetic is that of
-    :func:`_hydrostatic_hll_1`, operation for operation, so the results are
-    identical. Each cell's u, √h and √(g h) are computed once and used on both
-    of its interfaces wherever the reconstruction leaves its depth unchanged
-    (h* = h > 0, i.e. that side is the higher bed or the bed is flat); elsewhere
-    √h* and √(g h*) are computed from h*.
+    Returns max|s| (NaN if a speed is NaN). Both kernels call
+    :func:`_hll_interface`, so the results are identical. Each cell's u, √h
+    and √(g h) (:func:`_cell_1`) are computed once and used on both of its
+    interfaces wherever the reconstruction leaves its depth unchanged
+    (h* = h > 0, i.e. that side is the higher bed or the bed is flat);
+    elsewhere √h* and √(g h*) are computed from h* (:func:`_roots_1`).
     """
     g = params[PARAM_GRAVITY]
     tol = params[PARAM_DRY_TOLERANCE]
@@ -925,66 +945,29 @@ def _hydrostatic_hll_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
     h_r = q[DEPTH, 0]
     hu_r = q[MOMENTUM, 0]
     b_r = aux[BED, 0]
-    u_r, root_cell_r, c_cell_r = _hll_cell(h_r, hu_r, g, tol)
+    u_r, root_cell_r, c_cell_r = _cell_1(h_r, hu_r, g, tol)
     for i in range(q.shape[1] - 1):
         h_l, hu_l, b_l, u_l = h_r, hu_r, b_r, u_r
         root_cell_l, c_cell_l = root_cell_r, c_cell_r
         h_r = q[DEPTH, i + 1]
         hu_r = q[MOMENTUM, i + 1]
         b_r = aux[BED, i + 1]
-        u_r, root_cell_r, c_cell_r = _hll_cell(h_r, hu_r, g, tol)
+        u_r, root_cell_r, c_cell_r = _cell_1(h_r, hu_r, g, tol)
         hstar_l = max(0.0, h_l - max(0.0, b_r - b_l))
         hstar_r = max(0.0, h_r - max(0.0, b_l - b_r))
-        same_l = hstar_l == h_l and h_l > 0.0
-        same_r = hstar_r == h_r and h_r > 0.0
-        hustar_l = hu_l if (hstar_l == h_l and h_l > tol) else hstar_l * u_l
-        hustar_r = hu_r if (hstar_r == h_r and h_r > tol) else hstar_r * u_r
-        if same_l:
+        if hstar_l == h_l and h_l > 0.0:
             root_l, c_l = root_cell_l, c_cell_l
         else:
-            root_l, c_l = math.sqrt(max(hstar_l, 0.0)), math.sqrt(g * max(hstar_l, 0.0))
-        if same_r:
+            root_l, c_l = _roots_1(hstar_l, g)
+        if hstar_r == h_r and h_r > 0.0:
             root_r, c_r = root_cell_r, c_cell_r
         else:
-            root_r, c_r = math.sqrt(max(hstar_r, 0.0)), math.sqrt(g * max(hstar_r, 0.0))
-        denominator = root_l + root_r
-        u_hat = (root_l * u_l + root_r * u_r) / denominator if denominator > 0.0 else 0.0
-        c_hat = math.sqrt(g * max(0.5 * (hstar_l + hstar_r), tol))
-        s1 = min(u_l - c_l, u_hat - c_hat)
-        s2 = max(u_r + c_r, u_hat + c_hat)
-        if hstar_l <= tol:
-            s1 = min(s1, u_r - 2.0 * c_r)
-        if hstar_r <= tol:
-            s2 = max(s2, u_l + 2.0 * c_l)
-
-        dq_h = hstar_r - hstar_l
-        dq_hu = hustar_r - hustar_l
-        df_h = dq_hu
-        df_hu = (hustar_r * u_r - hustar_l * u_l) + 0.5 * g * (dq_h * (hstar_r + hstar_l))
-        inv_width = 1.0 / (s2 - s1)
-        w1_h = (s2 * dq_h - df_h) * inv_width
-        w1_hu = (s2 * dq_hu - df_hu) * inv_width
-        w2_h = (df_h - s1 * dq_h) * inv_width
-        w2_hu = (df_hu - s1 * dq_hu) * inv_width
-
-        left_1 = min(s1, 0.0)
-        left_2 = min(s2, 0.0)
-        right_1 = max(s1, 0.0)
-        right_2 = max(s2, 0.0)
-        lost_l = hustar_l - hu_l
-        lost_r = hu_r - hustar_r
-        waves[DEPTH, WAVE_1, i] = w1_h
-        waves[MOMENTUM, WAVE_1, i] = w1_hu
-        waves[DEPTH, WAVE_2, i] = w2_h
-        waves[MOMENTUM, WAVE_2, i] = w2_hu
-        speeds[WAVE_1, i] = s1
-        speeds[WAVE_2, i] = s2
-        amdq[DEPTH, i] = lost_l + (left_1 * w1_h + left_2 * w2_h)
-        amdq[MOMENTUM, i] = lost_l * u_l + (left_1 * w1_hu + left_2 * w2_hu)
-        apdq[DEPTH, i] = lost_r + (right_1 * w1_h + right_2 * w2_h)
-        apdq[MOMENTUM, i] = lost_r * u_r + (right_1 * w1_hu + right_2 * w2_hu)
-        smax = max(smax, abs(s1), abs(s2))
-        if s1 != s1 or s2 != s2:
-            smax = np.nan
+            root_r, c_r = _roots_1(hstar_r, g)
+        out = _hll_interface(
+            h_l, hu_l, u_l, hstar_l, root_l, c_l, h_r, hu_r, u_r, hstar_r, root_r, c_r, g, tol
+        )
+        _store_1(out, i, waves, speeds, amdq, apdq)
+        smax = _max_speed_1(smax, out[4], out[5])
+        if smax != smax:
             break
     return smax

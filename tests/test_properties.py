@@ -18,11 +18,17 @@ states = st.lists(st.tuples(depth, velocity, depth, velocity, st.floats(0.0, 2.0
                             st.floats(0.0, 2.0)), min_size=1, max_size=20)
 
 
+DRY_TOLERANCE = 1e-6  # the solvers' default: below it a cell has no velocity
+
+
 def arrays(rows, flat_bed):
     a = np.array(rows, dtype=float).T
     h_l, u_l, h_r, u_r, b_l, b_r = a
     if flat_bed:
         b_r = b_l
+    # a dry cell carries no momentum (the solvers take u = 0 there)
+    u_l = np.where(h_l > DRY_TOLERANCE, u_l, 0.0)
+    u_r = np.where(h_r > DRY_TOLERANCE, u_r, 0.0)
     return (np.array([h_l, h_l * u_l]), np.array([h_r, h_r * u_r]),
             b_l[None].copy(), b_r[None].copy())
 

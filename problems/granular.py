@@ -246,6 +246,22 @@ def _collapse_scan(q, aux, extent, far_h, far_hu, far_b, front_threshold, rest_s
     return extent, front, min_h, total + compensation, flowing, moving, aux[DEPOSIT, 0], back
 
 
+def _front_since(since: dict[str, float], cell: int, t: float) -> dict[str, float]:
+    """Update ``{F: time since which |front cell − F| <= 1}`` when the front moves to ``cell``.
+
+    Only the candidates F = cell − 1, cell, cell + 1 can be the final front cell's
+    neighbourhood from now on; one that was a candidate before keeps its time,
+    a new one starts at t. (Keys are strings: the memory is JSON.)
+
+    >>> s = _front_since({}, 10, 0.0)
+    >>> s = _front_since(s, 11, 0.5)
+    >>> s = _front_since(s, 12, 0.7)
+    >>> s["11"], s["12"], s["13"]
+    (0.0, 0.5, 0.7)
+    """
+    return {str(f): since.get(str(f), t) for f in (cell - 1, cell, cell + 1)}
+
+
 class CollapseMonitor(Monitor):
     """Per-step diagnostics of a column collapse (MODEL.md §5) and its stop condition.
 
@@ -279,8 +295,10 @@ class CollapseMonitor(Monitor):
     Notes
     -----
     ``memory`` (JSON scalars and lists) holds: ``front_m`` and ``front_cell``
-    (current front), ``front_changes`` (``[t, cell]`` each time the front
-    changes cell, so t_xf is found at the end), ``wedge_time``, ``static_time``,
+    (current front), ``front_since`` (for each of the three cells F within one
+    cell of the current front, the time since which the front has stayed within
+    one cell of F: t_xf is ``front_since[x_∞'s cell]`` at the end, and the
+    memory stays three entries long however long the run), ``wedge_time``, ``static_time``,
     ``back_height`` (h + b at the wall), ``min_h`` (smallest h seen),
     ``mass_drift`` (largest |∫(h+b) − (h_i x0 + prelayer + rained(t))|, with the
     rained volume from the formula x0 g min(t, t_r)²/2, not from the source) and
@@ -329,7 +347,7 @@ class CollapseMonitor(Monitor):
             "front_m": float(self.edges_right[initial_front_cell])
             if initial_front_cell >= 0
             else None,
-            "front_changes": [[0.0, initial_front_cell]],
+            "front_since": _front_since({}, initial_front_cell, 0.0),
             "wedge_time": None,
             "static_time": None,
             "back_height": None,
@@ -383,7 +401,7 @@ class CollapseMonitor(Monitor):
         if cell != mem["front_cell"]:
             mem["front_cell"] = cell
             mem["front_m"] = float(self.edges_right[cell]) if cell >= 0 else None
-            mem["front_changes"].append([float(t), cell])
+            mem["front_since"] = _front_since(mem["front_since"], cell, float(t))
         if self.wedge and mem["wedge_time"] is None and wall_deposit > 0.0:
             mem["wedge_time"] = float(t)
         mem["t"] = float(t)
@@ -403,14 +421,7 @@ class CollapseMonitor(Monitor):
 
     def front_stop_time(self) -> float:
         """t_xf: the earliest time after which the front stays within one cell of x_∞ [s]."""
-        changes = self.memory["front_changes"]
-        final = changes[-1][1]
-        t_stop = changes[-1][0]
-        for t, cell in reversed(changes):
-            if abs(cell - final) > 1:
-                break
-            t_stop = t
-        return float(t_stop)
+        return float(self.memory["front_since"][str(self.memory["front_cell"])])
 
     def summary(self):
         mem = self.memory

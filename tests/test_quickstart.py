@@ -1,0 +1,23 @@
+"""The README's flagship command works at the default resolution (a bug once hid at Δx = 1 mm:
+the per-frame checkpoint outgrew its reserved space as the front history grew)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+import clawlike
+from clawlike.cli import main
+
+
+def test_flagship_command_writes_a_file_at_default_resolution(tmp_path, capsys):
+    target = tmp_path / "collapse.nc"
+    assert main(["run", "sedimenting-collapse", "-o", str(target), "--overwrite", "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    ds = clawlike.open_run(target)
+    assert ds.sizes["x"] == 2000 and summary["cells"] == 2000
+    assert abs(summary["mass_error_rel"]) < 1e-12
+    # the stored run-out is the final frame's front
+    assert np.isclose(float(ds["front_position"][-1]), summary["runout_m"])
+    assert summary["front_stop_time_s"] <= summary["static_time_s"]

@@ -30,11 +30,12 @@ import math
 import numba
 import numpy as np
 
-from clawlike.limiters import limiter_function, phi_scalar
+from clawlike.limiters import LIMITERS, limiter_function, phi_scalar
 
 __all__ = ["update_compiled", "update_numpy", "max_cfl"]
 
 NUM_GHOST = 2
+VAN_LEER = LIMITERS["vanleer"]
 
 
 @numba.njit(cache=True)
@@ -121,11 +122,12 @@ def update_compiled(q, waves, speeds, amdq, apdq, dtdx, second_order, limiter, f
         for i in range(first, last):
             for k in range(num_eqn):
                 q[k, i] -= dtdx * (apdq[k, i - 1] + amdq[k, i])
-    finite = True
+    bad = False
     for i in range(first, last):
         for k in range(num_eqn):
-            finite &= math.isfinite(q[k, i])
-    return finite
+            value = q[k, i]
+            bad |= (value - value) != 0.0  # NaN for NaN or inf
+    return not bad
 
 
 @numba.njit(cache=True)
@@ -207,7 +209,11 @@ def _limited_factor(w_h, w_hu, up_h, up_hu, s, dtdx, limiter, fwave):
     wnorm2 = w_h * w_h + w_hu * w_hu
     if wnorm2 == 0.0:
         return 0.0
-    phi = phi_scalar((up_h * w_h + up_hu * w_hu) / wnorm2, limiter)
+    dot = up_h * w_h + up_hu * w_hu
+    if limiter == VAN_LEER:  # (θ + |θ|)/(1 + |θ|) with θ = dot/wnorm2, one division
+        phi = (dot + abs(dot)) / (wnorm2 + abs(dot))
+    else:
+        phi = phi_scalar(dot / wnorm2, limiter)
     weight = (1.0 if s > 0.0 else (-1.0 if s < 0.0 else 0.0)) if fwave else abs(s)
     return 0.5 * phi * weight * (1.0 - dtdx * abs(s))
 
@@ -221,7 +227,7 @@ def _update_two_by_two(q, waves, speeds, amdq, apdq, dtdx, limiter, fwave, posit
     """
     m = q.shape[1]
     first, last = NUM_GHOST, m - NUM_GHOST
-    finite = True
+    bad = False
     negative = False
     left_h = 0.0
     left_hu = 0.0
@@ -239,12 +245,13 @@ def _update_two_by_two(q, waves, speeds, amdq, apdq, dtdx, limiter, fwave, posit
             i = j
             q[0, i] -= dtdx * (apdq[0, i - 1] + amdq[0, i] + corr_h - left_h)
             q[1, i] -= dtdx * (apdq[1, i - 1] + amdq[1, i] + corr_hu - left_hu)
-            finite &= math.isfinite(q[0, i]) and math.isfinite(q[1, i])
+            pair = q[0, i] + q[1, i]
+            bad |= (pair - pair) != 0.0  # NaN for NaN or inf: a cheap non-finite test
             if positive >= 0:
                 negative |= q[positive, i] < 0.0
         left_h = corr_h
         left_hu = corr_hu
-    return finite, negative
+    return not bad, negative
 
 
 def update_numpy(q, waves, speeds, amdq, apdq, dtdx, second_order, limiter_name, fwave,

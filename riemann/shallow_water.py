@@ -168,6 +168,12 @@ def _cell_1(h, hu, g, tol):
 
 
 @numba.njit(cache=True, error_model="numpy")
+def _roe_cell_1(h, hu, tol):
+    """Per-cell quantities of the Roe kernels: u and √max(h, 0)."""
+    return _velocity_1(h, hu, tol), math.sqrt(max(h, 0.0))
+
+
+@numba.njit(cache=True, error_model="numpy")
 def _roe_speeds_1(h_l, u_l, root_l, h_r, u_r, root_r, g, dry_tolerance):
     """Roe û and ĉ (as :func:`_roe_average`) given root = √max(h, 0) of each side."""
     denominator = root_l + root_r
@@ -224,14 +230,15 @@ def _max_speed_1(smax, s1, s2):
 # inline="always" (Numba-IR inlining): left to LLVM, this call was not inlined and
 # the Roe kernels ran ~1.5-2x slower; _hll_interface is inlined by LLVM as it is.
 @numba.njit(cache=True, error_model="numpy", inline="always")
-def _roe_interface(h_l, hu_l, u_l, root_l, c_l, h_r, hu_r, u_r, root_r, c_r, g, tol, entropy_fix):
+def _roe_interface(h_l, hu_l, u_l, root_l, h_r, hu_r, u_r, root_r, g, tol, entropy_fix):
     """Roe waves, speeds and fluctuations at one interface (see ShallowWaterRoe Notes).
 
     Scalar twin of :meth:`ShallowWaterRoe.solve`. The per-cell quantities
-    u = hu/h (0 where h <= tol), root = √max(h, 0) and c = √(g max(h, 0)) of
-    each side are arguments (from :func:`_cell_1`), so that :func:`_roe_kernel`
-    computes them per interface and :func:`_roe_window_kernel` once per cell,
-    with the same arithmetic. c_l and c_r are used only by the entropy fix.
+    u = hu/h (0 where h <= tol) and root = √max(h, 0) of each side are
+    arguments (from :func:`_roe_cell_1`), so that :func:`_roe_kernel` computes
+    them per interface and :func:`_roe_window_kernel` once per cell, with the
+    same arithmetic. The sound speeds c = √(g max(h, 0)) are needed only by the
+    entropy fix, and only where a wave can be transonic, so they are found there.
 
     Returns (w1_h, w1_hu, w2_h, w2_hu, s1, s2, amdq_h, amdq_hu, apdq_h, apdq_hu).
     """
@@ -251,20 +258,28 @@ def _roe_interface(h_l, hu_l, u_l, root_l, c_l, h_r, hu_r, u_r, root_r, c_r, g, 
     right_2 = max(s2, 0.0)
     if entropy_fix:
         h_m = h_l + alpha_1
-        u_m = _velocity_1(h_m, hu_l + w1_hu, tol)
-        c_m = math.sqrt(g * max(h_m, 0.0))
-        lam_l = u_l - c_l
-        lam_r = u_m - c_m
-        if lam_l < 0.0 and lam_r > 0.0:
-            beta = (lam_r - s1) / (lam_r - lam_l)
-            left_1 = beta * lam_l
-            right_1 = (1.0 - beta) * lam_r
-        lam_l = u_m + c_m
-        lam_r = u_r + c_r
-        if lam_l < 0.0 and lam_r > 0.0:
-            beta = (lam_r - s2) / (lam_r - lam_l)
-            left_2 = beta * lam_l
-            right_2 = (1.0 - beta) * lam_r
+        hu_m = hu_l + w1_hu
+        # |u_m| > c_m  <=>  hu_m² > g h_m³ (h_m > tol): only then can a wave be
+        # transonic, so u_m and c_m (a division and a square root) are found only
+        # then. Where the test and the full comparison could round differently,
+        # u_m ≈ ±c_m and the fix changes the fluctuations continuously from zero.
+        if h_m > tol and hu_m * hu_m > g * h_m * h_m * h_m:
+            u_m = hu_m / h_m
+            c_m = math.sqrt(g * h_m)
+            c_l = math.sqrt(g * max(h_l, 0.0))
+            c_r = math.sqrt(g * max(h_r, 0.0))
+            lam_l = u_l - c_l
+            lam_r = u_m - c_m
+            if lam_l < 0.0 and lam_r > 0.0:
+                beta = (lam_r - s1) / (lam_r - lam_l)
+                left_1 = beta * lam_l
+                right_1 = (1.0 - beta) * lam_r
+            lam_l = u_m + c_m
+            lam_r = u_r + c_r
+            if lam_l < 0.0 and lam_r > 0.0:
+                beta = (lam_r - s2) / (lam_r - lam_l)
+                left_2 = beta * lam_l
+                right_2 = (1.0 - beta) * lam_r
     return (
         alpha_1,
         w1_hu,
@@ -527,11 +542,9 @@ def _roe_kernel(q_l, q_r, aux_l, aux_r, params, waves, speeds, amdq, apdq):
         hu_l = q_l[MOMENTUM, i]
         h_r = q_r[DEPTH, i]
         hu_r = q_r[MOMENTUM, i]
-        u_l, root_l, c_l = _cell_1(h_l, hu_l, g, tol)
-        u_r, root_r, c_r = _cell_1(h_r, hu_r, g, tol)
-        out = _roe_interface(
-            h_l, hu_l, u_l, root_l, c_l, h_r, hu_r, u_r, root_r, c_r, g, tol, entropy_fix
-        )
+        u_l, root_l = _roe_cell_1(h_l, hu_l, tol)
+        u_r, root_r = _roe_cell_1(h_r, hu_r, tol)
+        out = _roe_interface(h_l, hu_l, u_l, root_l, h_r, hu_r, u_r, root_r, g, tol, entropy_fix)
         _store_1(out, i, waves, speeds, amdq, apdq)
 
 
@@ -540,7 +553,7 @@ def _roe_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
     """:func:`_roe_kernel` on interfaces i+1/2 of a window ``q`` (cells i, i+1); returns max|s|.
 
     Both kernels call :func:`_roe_interface` with the per-cell quantities
-    (u, √h, √(g h)) of :func:`_cell_1`, so the results are identical; here
+    (u, √h) of :func:`_roe_cell_1`, so the results are identical; here
     they are carried from one interface to the next instead of being computed
     twice. max|s| is NaN if a speed is NaN.
     """
@@ -550,15 +563,13 @@ def _roe_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
     smax = 0.0
     h_r = q[DEPTH, 0]
     hu_r = q[MOMENTUM, 0]
-    u_r, root_r, c_r = _cell_1(h_r, hu_r, g, tol)
+    u_r, root_r = _roe_cell_1(h_r, hu_r, tol)
     for i in range(q.shape[1] - 1):
-        h_l, hu_l, u_l, root_l, c_l = h_r, hu_r, u_r, root_r, c_r
+        h_l, hu_l, u_l, root_l = h_r, hu_r, u_r, root_r
         h_r = q[DEPTH, i + 1]
         hu_r = q[MOMENTUM, i + 1]
-        u_r, root_r, c_r = _cell_1(h_r, hu_r, g, tol)
-        out = _roe_interface(
-            h_l, hu_l, u_l, root_l, c_l, h_r, hu_r, u_r, root_r, c_r, g, tol, entropy_fix
-        )
+        u_r, root_r = _roe_cell_1(h_r, hu_r, tol)
+        out = _roe_interface(h_l, hu_l, u_l, root_l, h_r, hu_r, u_r, root_r, g, tol, entropy_fix)
         _store_1(out, i, waves, speeds, amdq, apdq)
         smax = _max_speed_1(smax, out[4], out[5])
         if smax != smax:

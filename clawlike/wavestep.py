@@ -25,8 +25,6 @@ benchmark baseline).
 
 from __future__ import annotations
 
-import math
-
 import numba
 import numpy as np
 

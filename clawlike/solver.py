@@ -152,6 +152,10 @@ class Simulation:
                                  if hasattr(src, "forced_cells")]
         self._update_window(full=True)
         self._limiter = limiter_id(settings.limiter)
+        self._cfl, self._cfl_max = settings.cfl, settings.cfl_max
+        self._second_order = settings.order == 2
+        self._fwave = bool(self.rp.fwave)
+        self._strang = settings.splitting == "strang" and bool(self.sources)
         positive = getattr(self.rp, "positive_component", None)
         self._positive = -1 if positive is None else int(positive)
         compiled = self._compiled = settings.kernel == "compiled"
@@ -241,8 +245,11 @@ class Simulation:
     # -- one step ------------------------------------------------------------------------------
     def _riemann(self, dt: float) -> float:
         """Fill ghosts and solve at every interface of the window; return the Courant number."""
-        self.fill_ghost_cells()
-        views = self._window_views()
+        if self._compiled_fill is not None:
+            fill_compiled(self.qbc, self.auxbc, *self._compiled_fill)
+        else:
+            self.fill_ghost_cells()
+        views = self._views if self._views_window == self.window else self._window_views()
         qw, q_l, q_r, aux_l, aux_r, _, waves, speeds, amdq, apdq = views
         if self._window_kernel is not None:
             smax = self._window_kernel(qw, views[5], self._params, waves, speeds, amdq, apdq)
@@ -271,11 +278,11 @@ class Simulation:
     def _hyperbolic_update(self, dt: float) -> None:
         qw, waves, speeds, amdq, apdq = self._last
         dtdx = dt / self._dx
-        second = self.settings.order == 2
+        second = self._second_order
         positive = self._positive
         if self._kernel is not None:
             finite = update_compiled(qw, waves, speeds, amdq, apdq, dtdx, second,
-                                     self._limiter, self.rp.fwave, positive)
+                                     self._limiter, self._fwave, positive)
         else:
             finite = update_numpy(qw, waves, speeds, amdq, apdq, dtdx, second,
                                   self.settings.limiter, self.rp.fwave, positive)
@@ -306,8 +313,7 @@ class Simulation:
 
     def step(self, dt: float) -> float:
         """Take one accepted step of at most ``dt``; return the Δt actually taken."""
-        cfl_max, cfl = self.settings.cfl_max, self.settings.cfl
-        strang = self.settings.splitting == "strang" and bool(self.sources)
+        cfl_max, cfl, strang = self._cfl_max, self._cfl, self._strang
         while True:
             if strang:
                 saved = (self.qbc.copy(), self.auxbc.copy(), copy.deepcopy(self.memory),
@@ -330,13 +336,14 @@ class Simulation:
         self._hyperbolic_update(dt)
         if strang:
             self._sources(self.t + 0.5 * dt, 0.5 * dt, reverse=True)
-        else:
+        elif self.sources:
             self._sources(self.t, dt)
         self.t += dt
         self.steps += 1
         smax_dt = nu / dt if dt > 0 else 0.0  # = max|s|/dx
         self.dt_next = cfl / smax_dt if smax_dt > 0 else self.settings.dt_max
-        self._update_window()
+        if self.active is not None:
+            self._update_window()
         return dt
 
     def _initial_dt(self) -> float:
@@ -397,6 +404,8 @@ class Simulation:
         if self.dt_next <= 0:
             self.dt_next = self._initial_dt()
         bar = _progress_bar(schedule[-1], self.t, progress)
+        max_steps, dt_max = self.settings.max_steps, self.settings.dt_max
+        dt_floor = MIN_RELATIVE_DT * schedule[-1]
         stopped = False
 
         def record() -> None:
@@ -416,12 +425,12 @@ class Simulation:
             while self.frame_index < len(schedule) and not stopped:
                 target = schedule[self.frame_index]
                 while self.t < target and not stopped:
-                    if self.steps >= self.settings.max_steps:
+                    if self.steps >= max_steps:
                         raise NonFiniteStateError(
                             f"max_steps={self.settings.max_steps} reached at t={self.t:.6g} s")
                     remaining = target - self.t
-                    dt = min(self.dt_next, self.settings.dt_max, remaining)
-                    if dt < MIN_RELATIVE_DT * schedule[-1] and dt < remaining:
+                    dt = min(self.dt_next, dt_max, remaining)
+                    if dt < dt_floor and dt < remaining:
                         raise NonFiniteStateError(
                             f"time step collapsed to {dt:.3g} s at t={self.t:.9g} s "
                             f"(step {self.steps}): wave speeds have blown up, so the state "

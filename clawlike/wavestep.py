@@ -220,15 +220,13 @@ def _limited_factor(w_h, w_hu, up_h, up_hu, s, dtdx, limiter, fwave):
 def _update_two_by_two(q, waves, speeds, amdq, apdq, dtdx, limiter, fwave, positive):
     """:func:`update_compiled` for two equations and two waves (shallow water), unrolled.
 
-    The correction flux of interface j is kept from one cell to the next, so
-    each interface is limited once. Returns (all finite, some q[positive] < 0).
+    Two passes: the limited correction flux of every interface (each limited
+    once, iterations independent), then the cell update. Returns
+    (all finite, some q[positive] < 0).
     """
     m = q.shape[1]
     first, last = NUM_GHOST, m - NUM_GHOST
-    bad = False
-    negative = False
-    left_h = 0.0
-    left_hu = 0.0
+    correction = np.empty((2, m - 1))
     for j in range(first - 1, last):
         corr_h = 0.0
         corr_hu = 0.0
@@ -239,16 +237,20 @@ def _update_two_by_two(q, waves, speeds, amdq, apdq, dtdx, limiter, fwave, posit
                                      waves[1, p, upwind], s, dtdx, limiter, fwave)
             corr_h += factor * waves[0, p, j]
             corr_hu += factor * waves[1, p, j]
-        if j >= first:  # cell j lies between interfaces j-1 (left_*) and j (corr_*)
-            i = j
-            q[0, i] -= dtdx * (apdq[0, i - 1] + amdq[0, i] + corr_h - left_h)
-            q[1, i] -= dtdx * (apdq[1, i - 1] + amdq[1, i] + corr_hu - left_hu)
-            pair = q[0, i] + q[1, i]
-            bad |= (pair - pair) != 0.0  # NaN for NaN or inf: a cheap non-finite test
-            if positive >= 0:
-                negative |= q[positive, i] < 0.0
-        left_h = corr_h
-        left_hu = corr_hu
+        correction[0, j] = corr_h
+        correction[1, j] = corr_hu
+    bad = False
+    negative = False
+    for i in range(first, last):  # cell i lies between interfaces i-1 and i
+        h = q[0, i] - dtdx * (apdq[0, i - 1] + amdq[0, i] + correction[0, i]
+                              - correction[0, i - 1])
+        hu = q[1, i] - dtdx * (apdq[1, i - 1] + amdq[1, i] + correction[1, i]
+                               - correction[1, i - 1])
+        q[0, i] = h
+        q[1, i] = hu
+        pair = h + hu
+        bad |= (pair - pair) != 0.0  # NaN for NaN or inf: a cheap non-finite test
+        negative |= (positive == 0 and h < 0.0) or (positive == 1 and hu < 0.0)
     return not bad, negative
 
 

@@ -220,11 +220,9 @@ def _store_1(out, i, waves, speeds, amdq, apdq):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _max_speed_1(smax, s1, s2):
-    """max(smax, |s1|, |s2|) for the window kernels, or NaN if s1 or s2 is NaN."""
-    if s1 != s1 or s2 != s2:
-        return np.nan
-    return max(smax, abs(s1), abs(s2))
+def _max_speed_1(smax, nan_seen, s1, s2):
+    """(max(smax, |s1|, |s2|), nan_seen or s1 or s2 is NaN), without branches."""
+    return max(smax, abs(s1), abs(s2)), nan_seen | (s1 != s1) | (s2 != s2)
 
 
 # inline="always" (Numba-IR inlining): left to LLVM, this call was not inlined and
@@ -561,6 +559,7 @@ def _roe_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
     tol = params[PARAM_DRY_TOLERANCE]
     entropy_fix = params[PARAM_ENTROPY_FIX] != 0.0
     smax = 0.0
+    nan_seen = False
     h_r = q[DEPTH, 0]
     hu_r = q[MOMENTUM, 0]
     u_r, root_r = _roe_cell_1(h_r, hu_r, tol)
@@ -571,10 +570,8 @@ def _roe_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
         u_r, root_r = _roe_cell_1(h_r, hu_r, tol)
         out = _roe_interface(h_l, hu_l, u_l, root_l, h_r, hu_r, u_r, root_r, g, tol, entropy_fix)
         _store_1(out, i, waves, speeds, amdq, apdq)
-        smax = _max_speed_1(smax, out[4], out[5])
-        if smax != smax:
-            break
-    return smax
+        smax, nan_seen = _max_speed_1(smax, nan_seen, out[4], out[5])
+    return np.nan if nan_seen else smax
 
 
 @register_riemann("hlle")
@@ -953,6 +950,7 @@ def _hydrostatic_hll_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
     g = params[PARAM_GRAVITY]
     tol = params[PARAM_DRY_TOLERANCE]
     smax = 0.0
+    nan_seen = False
     h_r = q[DEPTH, 0]
     hu_r = q[MOMENTUM, 0]
     b_r = aux[BED, 0]
@@ -978,7 +976,5 @@ def _hydrostatic_hll_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
             h_l, hu_l, u_l, hstar_l, root_l, c_l, h_r, hu_r, u_r, hstar_r, root_r, c_r, g, tol
         )
         _store_1(out, i, waves, speeds, amdq, apdq)
-        smax = _max_speed_1(smax, out[4], out[5])
-        if smax != smax:
-            break
-    return smax
+        smax, nan_seen = _max_speed_1(smax, nan_seen, out[4], out[5])
+    return np.nan if nan_seen else smax

@@ -1,7 +1,7 @@
 """Mangeney granular dam break against its exact solution: L1 and front-position errors.
 
-Configuration: the ``mangeney`` defaults (h0 = 20 m, θ = 30°, δ = 10°, x in [-60, 100] m,
-t = 3 s, solver hydrostatic-hll, CFL 0.9) at Δx = 5, 1, 0.5 and 0.1 m, first order and
+Configuration: the ``mangeney`` defaults (h0 = 20 m, θ = 30°, δ = 10°, x in [-60, 250] m,
+t = 6 s, solver hydrostatic-hll, CFL 0.9) at Δx = 5, 1, 0.5 and 0.1 m, first order and
 second order (limiter ``mc``, the RunSettings default). Per run: relative L1 error of h
 (``l1_error_rel``), numerical front (``front_position_m``: right edge of the furthest
 cell with h > 1e-4 m) minus the exact front x_f = 2 c0 t + m t²/2
@@ -29,40 +29,19 @@ CONFIG = {"solver": "hydrostatic-hll", "limiter": "mc", "frames": 1}
 DX = (5.0, 1.0, 0.5, 0.1)
 ANALYSIS = """## Why the front error is large and converges slowly
 
-Both errors decrease with Δx, except the first-order front error from Δx = 5 m to 1 m
-(−13.5 m → −14.5 m; −15.5 m at Δx = 2 m). At Δx = 5 m the second-order front (70 m,
-error −23.5 m) is one 5 m cell behind the first-order one; from Δx = 1 m on, second order has
-the smaller front error (−12.5, −9.0, −3.8 m against −14.5, −11.5, −6.8 m). Investigation
-(not a set-up problem: the domain holds the whole rarefaction, [−23.8, 93.5] m at t = 3 s,
-and the same lag appears without friction):
-
-- The numerical front lags the exact front at every resolution, and by a similar amount for
-  every solver (at Δx = 0.25 m: −8.3 to −9.3 m at first order, −4.3 to −6.3 m at second
-  order for roe, hlle, fwave, hydrostatic-hll), and in a frictionless Ritter dam break with
-  the same h0 and g cosθ (first order: −15.2, −12.2, −9.5, −6.8, −5.3 m at Δx = 1, 0.5, 0.25,
-  0.1, 0.05 m). It is the usual smearing of a dry front whose exact depth vanishes like
-  (x_f − x)²: the mass-weighted velocity of the thin front cells lags the tip speed
-  u + 2c = 2c0 + m t. Their u + 2c is also what sets Δt.
-- At CFL 0.9 on the coarse grids the wet region advances exactly one cell per step (Δx = 5 m:
-  16 steps, front at 80 m = 16 cells; Δx = 2 and 1 m: also at 80 m for h > 1e-6 m). The front
-  there is fixed by the step count, not by Δx, so between Δx = 5 and 1 m the error does not
-  change (threshold 1e-6 m) or changes by less than one coarse cell (threshold 1e-4 m).
-  Lowering the CFL removes that limit (table above).
+- The numerical front lags the exact one at every resolution and by a similar amount for
+  every shallow-water solver, with or without friction: it is the usual smearing of a dry
+  front whose exact depth vanishes like (x_f − x)²; the thin front cells move with their
+  mass-weighted velocity, slower than the tip speed u + 2c = 2c0 + m t. The lag falls
+  slowly, roughly like Δx^0.3 (first order) and Δx^0.4-0.5 (second order).
 - The front is a cell edge, so it is known only to ±Δx (±5 m at Δx = 5 m).
-- Asymptotically the front error falls like Δx^0.35 at first order and like Δx^0.4 at second
-  order (extra runs: first order −6.84, −5.34, −4.22 m and second order −3.84, −2.79, −2.17 m
-  at Δx = 0.1, 0.05, 0.025 m; p = 0.36, 0.34 and 0.46, 0.36). The threshold h_front = 1e-4 m
-  accounts for only 0.26 m of it. The L1 error keeps p ≈ 0.77 and 0.99 (rel. 8.1e-4 and
-  2.3e-4 at Δx = 0.025 m).
-- Positivity: the final min h is 0 at every Δx at both orders (table). Second order with the
-  mc limiter no longer produces negative depths next to the dry front, because the
-  wave-propagation update withdraws the second-order correction fluxes around any cell they
-  would empty; the same holds for roe, hlle and fwave at order 2 (min h = 0 at nx = 160, 640,
-  2560 and at Δx = 0.25 m). `roe` at second order now runs to the end (see
-  work_precision.md).
-
-Costs: every run takes well under a second (Δx = 0.1 m, 1600 cells, about 1000 steps: about
-0.05 s at either order), because the active window skips the dry cells."""
+- At CFL 0.9 on coarse grids the wet region can advance at most one cell per step, so the
+  coarse fronts are limited by the step count (table above). At the earlier default
+  t = 3 s the flow covered only ~19 cells of the 5 m grid and the first-order front error
+  was not monotone between Δx = 5 m and 1 m (−13.5 m, then −14.5 m); at t = 6 s the flow
+  covers ~47 cells of the coarsest grid and both errors decrease at both orders.
+- Positivity: at order 2 the wave-propagation update withdraws the correction fluxes around
+  any cell they would empty, so the final min h is 0 at every Δx (table)."""
 ORDERS = (1, 2)
 
 
@@ -155,7 +134,7 @@ def main() -> None:
     compile_s = warm_up(PROBLEM, **CONFIG, order=1) + warm_up(PROBLEM, **CONFIG, order=2)
     rows = run_ladder(dxs, ORDERS, args.repeats)
     table = markdown(rows)
-    note = (f"Defaults of `{PROBLEM}` (t = 3 s), solver {CONFIG['solver']}, order-2 limiter "
+    note = (f"Defaults of `{PROBLEM}` (t = 6 s), solver {CONFIG['solver']}, order-2 limiter "
             f"{CONFIG['limiter']}; p = observed order between successive Δx. The exact h "
             f"falls to h_front = 1e-4 m {threshold_offset():.2f} m behind x_f. Numba "
             f"compile/cache-load time (excluded): {compile_s:.2f} s. Wall times are best of "
@@ -163,7 +142,7 @@ def main() -> None:
     cfl = cfl_table((5.0, 2.0, 1.0, 0.5, 0.1))
     cfl_note = ("Front error [m], order 1, against the Courant number: at CFL 0.9 the coarse "
                 "grids are limited by the one-cell-per-step domain of dependence, at lower CFL "
-                "the coarse fronts run ahead by numerical diffusion; by Δx = 0.1 m all agree.")
+                "the coarse fronts run ahead by numerical diffusion.")
     print(table)
     print()
     print(note)

@@ -98,7 +98,9 @@ class Mangeney(Problem):
         "Mangeney, Heinrich & Roche (2000), Pure Appl. Geophys. 157, 1081; "
         "Savage & Hutter (1989), J. Fluid Mech. 199, 177"
     )
-    defaults = {"solver": "hydrostatic-hll", "nx": 800, "t_final": 3.0, "frames": 6}
+    # t = 6 s: the flow then spans ~235 m, so that even the coarsest grid of the
+    # convergence table (Δx = 5 m) resolves it with ~47 cells
+    defaults = {"solver": "hydrostatic-hll", "nx": 1550, "t_final": 6.0, "frames": 6}
 
     h0: float = parameter(
         20.0, units="m", help="reservoir thickness", minimum=0.0, exclusive_minimum=True
@@ -109,7 +111,7 @@ class Mangeney(Problem):
     )
     g: float = parameter(9.81, units="m s-2", help="gravity", minimum=0.0, exclusive_minimum=True)
     lower: float = parameter(-60.0, units="m", help="left end (inside the reservoir)")
-    upper: float = parameter(100.0, units="m", help="right end (downslope)")
+    upper: float = parameter(250.0, units="m", help="right end (downslope)")
     front_threshold: float = parameter(
         H_FRONT,
         units="m",

@@ -9,12 +9,12 @@ import clawlike
 from clawlike.exact import mangeney_front
 
 T_FINAL = 2.0
-LADDER = (200, 400, 800)  # Δx = 0.8, 0.4, 0.2 m on [-60, 100] m
+LADDER = (0.8, 0.4, 0.2)  # Δx [m]
 
 
 @pytest.fixture(scope="module")
 def ladder():
-    return [clawlike.run("mangeney", nx=nx, t_final=T_FINAL, frames=1).summary for nx in LADDER]
+    return [clawlike.run("mangeney", dx=dx, t_final=T_FINAL, frames=1).summary for dx in LADDER]
 
 
 def test_l1_error_converges(ladder):

@@ -47,28 +47,39 @@ def split_values(problem_cls: type[Problem], values: Mapping[str, Any],
 
 
 def load_config(path: str | Path) -> dict[str, Any]:
-    """Read a scene TOML file: top-level keys, or tables ``[problem]`` and ``[settings]``.
+    """Read a scene TOML file: top-level keys, or tables ``[parameters]`` and ``[settings]``.
 
-    A top-level ``problem = "name"`` key names the problem.
+    A top-level ``problem = "name"`` key names the problem (kept in the returned
+    mapping under ``"problem"``). A key given twice (at top level and in a
+    table, or in both tables) is an error.
     """
     path = Path(path)
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise ClawlikeInputError(f"cannot read config {path}: {exc.strerror}") from None
+    except UnicodeDecodeError:
+        raise ClawlikeInputError(f"config {path} is not UTF-8 text (not a TOML file?)") from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ClawlikeInputError(f"malformed TOML in {path}: {exc}") from None
     flat: dict[str, Any] = {}
+
+    def put(key: str, value: Any) -> None:
+        if key in flat:
+            raise ClawlikeInputError(f"{key!r} is given twice in {path}")
+        flat[key] = value
+
     for key, value in data.items():
         if isinstance(value, dict) and key in ("parameters", "settings"):
-            flat.update(value)
+            for inner, item in value.items():
+                put(inner, item)
         elif isinstance(value, dict):
             raise ClawlikeInputError(f"unknown table [{key}] in {path}; use [parameters] "
                                      "and [settings]")
         else:
-            flat[key] = value
+            put(key, value)
     return flat
 
 

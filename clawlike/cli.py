@@ -48,7 +48,12 @@ def run_values(args: argparse.Namespace) -> dict[str, Any]:
     values: dict[str, Any] = {}
     if getattr(args, "config", None):
         values.update(load_config(args.config))
-        values.pop("problem", None)
+        named = values.pop("problem", None)
+        if named is not None and getattr(args, "problem", None) is None:
+            args.problem = str(named)  # the scene file names the problem
+        elif named is not None and named != args.problem:
+            raise ClawlikeInputError(f"{args.config} is a scene of problem {named!r}, "
+                                     f"not {args.problem!r}")
     for flag in ("solver", "order", "limiter", "nx", "dx"):
         value = getattr(args, flag, None)
         if value is not None:
@@ -135,14 +140,17 @@ def cmd_run(args: argparse.Namespace) -> int:
         from clawlike.output import configuration_from_file
 
         problem_name, values = configuration_from_file(args.from_file)
+        given = run_values(args)  # after this, args.problem may come from a --config file
         if args.problem and args.problem != problem_name:
             raise ClawlikeInputError(f"{args.from_file} holds a {problem_name!r} run, "
                                      f"not {args.problem!r}")
-        values.update(run_values(args))
+        values.update(given)
     else:
+        values = run_values(args)  # a scene file may name the problem
         if not args.problem:
-            raise ClawlikeInputError("run needs a PROBLEM name (or --from FILE)")
-        problem_name, values = args.problem, run_values(args)
+            raise ClawlikeInputError("run needs a PROBLEM name (or --from FILE, or a --config "
+                                     "file with problem = \"name\")")
+        problem_name = args.problem
     problem, settings = configure(problem_name, values)
     from clawlike.solver import Simulation
 

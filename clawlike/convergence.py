@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from clawlike.api import configure
-from clawlike.errors import ClawlikeInputError, NonFiniteStateError
+from clawlike.errors import ClawlikeInputError, NonFiniteStateError, suggest
 from clawlike.solver import Simulation
 
 __all__ = ["convergence_study", "work_precision_figure", "add_parser"]
@@ -76,7 +76,7 @@ def convergence_study(problem: str, nx: Sequence[int], variants: dict[str, Seque
         for cells in nx:
             prob, settings = configure(problem, {**values, **setting, "nx": cells, "frames": 1})
             sim = Simulation(prob, settings)
-            k = component if isinstance(component, int) else sim.rp.components.index(component)
+            k = _component_index(sim, component)
             start = time.perf_counter()
             try:
                 result = sim.run()
@@ -105,6 +105,19 @@ def convergence_study(problem: str, nx: Sequence[int], variants: dict[str, Seque
     if bar is not None:
         bar.close()
     return rows
+
+
+def _component_index(sim: Simulation, component: str | int) -> int:
+    names = tuple(sim.rp.components)
+    if isinstance(component, int):
+        if not 0 <= component < len(names):
+            raise ClawlikeInputError(f"component index {component} out of range "
+                                     f"0..{len(names) - 1} ({', '.join(names)})")
+        return component
+    if component not in names:
+        raise ClawlikeInputError(f"unknown component {component!r}{suggest(component, names)}; "
+                                 f"known: {', '.join(names)}")
+    return names.index(component)
 
 
 def _warm_up(problem: str, values: dict[str, Any]) -> None:
@@ -190,19 +203,45 @@ def _int_list(text: str) -> list[int]:
         raise ClawlikeInputError(f"--nx expects a comma list of integers, got {text!r}") from None
     if not values or any(v < 1 for v in values):
         raise ClawlikeInputError(f"--nx expects positive integers, got {text!r}")
+    if len(set(values)) != len(values):  # the observed order between equal grids is 0/0
+        raise ClawlikeInputError(f"--nx has repeated values: {text!r}")
     return values
+
+
+def _component(text: str | None) -> str | int:
+    """``--component``: a component name, or its index given as digits (default 0)."""
+    if not text:
+        return 0
+    return int(text) if text.isdigit() else text
+
+
+def _check_table_path(path: Path) -> Path:
+    if path.suffix not in (".csv", ".nc"):
+        raise ClawlikeInputError(f"-o {path}: the table is written as .csv or .nc")
+    if path.is_dir() or not path.parent.is_dir():
+        raise ClawlikeInputError(f"cannot write {path}: no such directory, or it is one")
+    return path
 
 
 def cmd_convergence(args: argparse.Namespace) -> int:
     from clawlike.cli import _parse_set
+    from clawlike.plotting import check_figure_path
 
     variants = {}
     for name in VARIED:
         text = getattr(args, name)
         if text:
             variants[name] = [v for v in text.split(",") if v]
-    rows = convergence_study(args.problem, _int_list(args.nx), variants,
-                             _parse_set(args.set), args.component or 0,
+    values = _parse_set(args.set)
+    for key in ("nx", "dx"):
+        if key in values:
+            raise ClawlikeInputError(f"--set {key}: the grids of a convergence study are --nx")
+    ladder = _int_list(args.nx)
+    if args.output:  # checked before the runs, not after them
+        _check_table_path(Path(args.output))
+    if args.figure:
+        check_figure_path(args.figure)
+    rows = convergence_study(args.problem, ladder, variants, values, _component(args.component),
                              progress=not args.json)
     names = list(variants)
     if args.json:
@@ -223,7 +262,8 @@ def add_parser(subparsers, name: str) -> None:
     for setting in VARIED:
         p.add_argument(f"--{setting}", help=f"comma list of {setting} values")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
-    p.add_argument("--component", help="component whose error is measured (default first)")
+    p.add_argument("--component",
+                   help="component whose error is measured, by name or index (default first)")
     p.add_argument("--json", action="store_true", help="rows as a JSON list")
     p.add_argument("-o", "--output", help="write the rows to a .csv or .nc file")
     p.add_argument("--figure", help="write the work-precision figure (PNG)")

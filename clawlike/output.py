@@ -414,6 +414,10 @@ def _open_checked(path: str | Path) -> Iterator[Any]:
         if "configuration" not in nc.ncattrs() or not str(getattr(nc, "source", "")).startswith(
             "clawlike"
         ):
+            if "sweep_configuration" in nc.ncattrs():
+                raise ClawlikeInputError(
+                    f"{path} is a clawlike sweep, not a run: open it with xarray.open_dataset"
+                )
             raise ClawlikeInputError(f"{path} is a netCDF file but was not written by clawlike")
         nc.set_auto_mask(False)
         yield nc

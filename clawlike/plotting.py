@@ -16,7 +16,7 @@ import numpy as np
 
 from clawlike.errors import ClawlikeInputError
 
-__all__ = ["plot_dataset", "plot_front", "animate_dataset", "plot_file"]
+__all__ = ["plot_dataset", "plot_front", "animate_dataset", "plot_file", "check_figure_path"]
 
 #: Panels (times) of the standard shallow-water figure.
 NUM_SNAPSHOTS = 4
@@ -34,6 +34,40 @@ def _pyplot():
     import matplotlib.pyplot as plt
 
     return plt
+
+
+def check_figure_path(path: str | Path, formats: Sequence[str] | None = None) -> Path:
+    """Check, before any work, that a figure can be written to ``path``.
+
+    Parameters
+    ----------
+    path : str or Path
+        Figure file; its suffix names the format.
+    formats : sequence of str, optional
+        Accepted suffixes without the dot (default: every format matplotlib saves).
+
+    Raises
+    ------
+    ClawlikeInputError
+        The suffix is not a known format, the directory does not exist, or the
+        path is a directory.
+    """
+    path = Path(path)
+    if formats is None:
+        from matplotlib.figure import Figure
+
+        formats = tuple(Figure().canvas.get_supported_filetypes())
+    suffix = path.suffix.lstrip(".").lower()
+    if suffix not in formats:
+        raise ClawlikeInputError(
+            f"cannot write {path}: unknown format {suffix or '(no suffix)'!r}; "
+            f"use one of {', '.join(sorted(formats))}"
+        )
+    if path.is_dir():
+        raise ClawlikeInputError(f"cannot write {path}: it is a directory")
+    if not path.parent.is_dir():
+        raise ClawlikeInputError(f"cannot write {path}: no directory {path.parent}")
+    return path
 
 
 def _is_shallow(ds) -> bool:
@@ -218,7 +252,9 @@ def plot_file(
     from clawlike.output import open_run
 
     ds = open_run(path)
-    figure_path = Path(output) if output else Path(path).with_suffix(".png")
+    figure_path = check_figure_path(output if output else Path(path).with_suffix(".png"))
+    if animate:
+        check_figure_path(animate, formats=("gif",))
     fig = plot_dataset(ds)
     try:
         fig.savefig(figure_path, dpi=130)

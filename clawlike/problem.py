@@ -167,6 +167,14 @@ class Problem:
     title: ClassVar[str] = ""
     references: ClassVar[str] = ""
     defaults: ClassVar[dict[str, Any]] = {}
+    #: Accumulate in ``budget["outflow"]`` the depth (component 0) integral that the
+    #: hyperbolic steps carry out through the domain ends [m² for shallow water].
+    track_outflow: ClassVar[bool] = False
+    #: The state's components (e.g. ``("h", "hu")``); a Riemann solver with other
+    #: components is refused. None accepts any solver with the right ``num_eqn``.
+    components: ClassVar[tuple[str, ...] | None] = None
+    #: Auxiliary fields the solver must read (e.g. ``("b",)`` where the bed matters).
+    required_aux: ClassVar[tuple[str, ...]] = ()
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):

@@ -366,10 +366,18 @@ def cmd_scaling(args: argparse.Namespace) -> int:
     import shlex
 
     from clawlike.cli import _parse_set
+    from clawlike.plotting import check_figure_path
 
+    if args.markdown:  # the output paths are checked before the runs, not after them
+        check_figure_path(args.markdown, formats=("md", "markdown", "txt"))
+    if args.figure:
+        check_figure_path(args.figure)
+    values = _parse_set(args.set)
+    if "a" in values:
+        raise ClawlikeInputError("--set a: the aspect ratios of the study are given by --a")
     result = scaling_study(
         _a_list(args.a),
-        _parse_set(args.set),
+        values,
         problem=args.problem,
         fit_from=args.fit_from,
         workers=args.workers,

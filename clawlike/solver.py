@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from clawlike.boundaries import fill_compiled, fill_ghosts
+from clawlike.boundaries import Wall, fill_compiled, fill_ghosts
 from clawlike.errors import ClawlikeInputError, NonFiniteStateError
 from clawlike.grid import Grid
 from clawlike.limiters import limiter_id
@@ -130,6 +130,7 @@ class Simulation:
         self.rp = riemann_solver if riemann_solver is not None else build_riemann_solver(
             problem, name)
         self.solver_name = getattr(self.rp, "name", name)
+        self._check_solver_fits(problem)
         q0, aux0 = problem.initial_state(self.grid)
         self._allocate(np.asarray(q0, dtype=float), np.asarray(aux0, dtype=float))
         self.lower_bc, self.upper_bc = problem.boundaries()
@@ -155,6 +156,9 @@ class Simulation:
         self._cfl, self._cfl_max = settings.cfl, settings.cfl_max
         self._second_order = settings.order == 2
         self._fwave = bool(self.rp.fwave)
+        self._track_outflow = bool(getattr(problem, "track_outflow", False))
+        self._open_lower = not isinstance(self.lower_bc, Wall)  # walls carry no flux
+        self._open_upper = not isinstance(self.upper_bc, Wall)
         self._strang = settings.splitting == "strang" and bool(self.sources)
         positive = getattr(self.rp, "positive_component", None)
         self._positive = -1 if positive is None else int(positive)
@@ -167,6 +171,20 @@ class Simulation:
             self._params = window[1]
 
     # -- set-up ----------------------------------------------------------------------------
+    def _check_solver_fits(self, problem: Problem) -> None:
+        """Refuse a Riemann solver for another system, or one blind to a bed that matters."""
+        wanted = problem.components
+        if wanted is not None and tuple(self.rp.components) != tuple(wanted):
+            raise ClawlikeInputError(
+                f"solver {self.solver_name!r} solves for {', '.join(self.rp.components)}, "
+                f"problem {problem.name!r} for {', '.join(wanted)}")
+        missing = [a for a in problem.required_aux
+                   if a not in getattr(self.rp, "aux_components", ())]
+        if missing:
+            raise ClawlikeInputError(
+                f"solver {self.solver_name!r} ignores the {', '.join(missing)} field that "
+                f"problem {problem.name!r} needs (the bed); use fwave or hydrostatic-hll")
+
     def _allocate(self, q0: np.ndarray, aux0: np.ndarray) -> None:
         n, g = self.grid.num_cells, NUM_GHOST
         rp = self.rp
@@ -277,6 +295,12 @@ class Simulation:
 
     def _hyperbolic_update(self, dt: float) -> None:
         qw, waves, speeds, amdq, apdq = self._last
+        at_boundary = self._track_outflow and (
+            (self.window[0] == 0 and self._open_lower)
+            or (self.window[1] == self.grid.num_cells and self._open_upper))
+        if at_boundary:  # what the update changes in the window crossed the domain ends
+            inner = qw[0, NUM_GHOST:-NUM_GHOST]
+            before = float(inner.sum())
         dtdx = dt / self._dx
         second = self._second_order
         positive = self._positive
@@ -288,6 +312,11 @@ class Simulation:
                                   self.settings.limiter, self.rp.fwave, positive)
         if not finite:
             raise self._nonfinite("after the wave-propagation update")
+        if at_boundary:
+            # interior fluxes telescope and the window's own edges carry none, so the
+            # change is the flux through the domain boundaries (walls: zero)
+            self.budget["outflow"] = (self.budget.get("outflow", 0.0)
+                                      + (before - float(inner.sum())) * self._dx)
 
     def _sources(self, t: float, dt: float, reverse: bool = False) -> None:
         if not self.sources:

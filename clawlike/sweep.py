@@ -1085,7 +1085,11 @@ def sweep_values(args: argparse.Namespace) -> dict[str, Any]:
     values: dict[str, Any] = {}
     if getattr(args, "config", None):
         values.update(load_config(args.config))
-        values.pop("problem", None)
+        named = values.pop("problem", None)
+        if named is not None and named != args.problem:
+            raise ClawlikeInputError(
+                f"{args.config} is a scene of problem {named!r}, not {args.problem!r}"
+            )
     values.update(_parse_set(args.set))
     return values
 
@@ -1094,6 +1098,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     if not args.vary:
         raise ClawlikeInputError("sweep needs at least one --vary key=v1,v2,...")
     vary = parse_vary_options(args.vary)
+    if args.figure:  # checked before the members run, not after them
+        from clawlike.plotting import check_figure_path
+
+        check_figure_path(args.figure)
     history = f"{_now()}: clawlike " + " ".join(shlex.quote(a) for a in args.argv)
     try:
         with _SignalGuard():
@@ -1140,12 +1148,14 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _positive_int(text: str) -> int:
+    # argparse turns a ValueError (ClawlikeInputError is one) from a type function into
+    # "invalid _positive_int value"; ArgumentTypeError keeps this message
     try:
         value = int(text)
     except ValueError:
-        raise ClawlikeInputError(f"--workers expects an integer, got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"expects an integer, got {text!r}") from None
     if value < 1:
-        raise ClawlikeInputError(f"--workers must be at least 1, got {value}")
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
     return value
 
 

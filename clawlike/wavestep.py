@@ -156,7 +156,7 @@ def _correction_at(waves, speeds, j, dtdx, limiter, fwave, out):
 
 
 @numba.njit(cache=True)
-def withdraw_corrections(q, waves, speeds, dtdx, limiter, fwave, positive, max_passes=4):
+def withdraw_corrections(q, waves, speeds, dtdx, limiter, fwave, positive):
     """Withdraw the correction fluxes around cells whose ``positive`` component went negative.
 
     Notes
@@ -168,7 +168,8 @@ def withdraw_corrections(q, waves, speeds, dtdx, limiter, fwave, positive, max_p
     those cells first order. Each interface's flux stays single-valued, so the
     update stays conservative; a positivity-preserving first-order solver
     (hlle, hydrostatic-hll) then keeps the depth non-negative. Repeated while
-    withdrawing makes a neighbour negative, at most ``max_passes`` times. This
+    withdrawing makes a neighbour negative, until nothing changes (at most once per
+    interface, so it ends; what is left negative then is the first-order update's). This
     is an a-posteriori local fallback in the spirit of MOOD (Clain, Diot &
     Loubère 2011, J. Comput. Phys. 230).
 
@@ -179,7 +180,8 @@ def withdraw_corrections(q, waves, speeds, dtdx, limiter, fwave, positive, max_p
     withdrawn = np.zeros(m - 1, dtype=np.bool_)
     flux = np.empty(num_eqn)
     count = 0
-    for _ in range(max_passes):
+    changed = True
+    while changed:
         changed = False
         for i in range(first, last):
             if not q[positive, i] < 0.0:
@@ -196,8 +198,6 @@ def withdraw_corrections(q, waves, speeds, dtdx, limiter, fwave, positive, max_p
                         q[k, j] += dtdx * flux[k]
                     if j + 1 < last:
                         q[k, j + 1] -= dtdx * flux[k]
-        if not changed:
-            break
     return count
 
 
@@ -283,12 +283,12 @@ def update_numpy(q, waves, speeds, amdq, apdq, dtdx, second_order, limiter_name,
     return bool(np.isfinite(q[:, inner]).all())
 
 
-def _withdraw_numpy(q, correction, dtdx, positive, max_passes=4):
+def _withdraw_numpy(q, correction, dtdx, positive):
     """NumPy twin of :func:`withdraw_corrections` (same rule, whole passes at once)."""
     m = q.shape[1]
     first, last = NUM_GHOST, m - NUM_GHOST
     withdrawn = np.zeros(m - 1, dtype=bool)
-    for _ in range(max_passes):
+    while True:
         negative = np.flatnonzero(q[positive, first:last] < 0.0) + first
         if negative.size == 0:
             return

@@ -66,9 +66,10 @@ def _solver_name(problem: Problem, settings: Any) -> str:
 def _needs_clip(name: str, order: int) -> bool:
     """True unless the named solver is positivity preserving at this order.
 
-    The second-order wave-propagation correction is not positivity preserving
-    even on top of a positive solver (hydrostatic-hll gives h ≈ −4e-6 m at the
-    collapse front), so order 2 always gets the counted clip.
+    At order 2 the wave-propagation step withdraws the correction fluxes around a
+    cell they would make negative (:func:`clawlike.wavestep.withdraw_corrections`),
+    so a positive solver stays positive; order 2 still gets the counted clip as a
+    safety net (its ``clipped_m2`` is 0 for the default scene).
     """
     if order == 2:
         return True
@@ -100,6 +101,7 @@ class Mangeney(Problem):
     )
     # t = 6 s: the flow then spans ~235 m, so that even the coarsest grid of the
     # convergence table (Δx = 5 m) resolves it with ~47 cells
+    components = ("h", "hu")
     defaults = {"solver": "hydrostatic-hll", "nx": 1550, "t_final": 6.0, "frames": 6}
 
     h0: float = parameter(
@@ -468,6 +470,10 @@ class ColumnCollapse(Problem):
     :class:`CollapseMonitor`); ``t_final`` is only an upper bound.
     """
 
+    track_outflow = True  # material can leave through the open end
+    components = ("h", "hu")
+    required_aux = ("b",)  # the deposit grows under the flow: a well-balanced solver
+
     references = (
         "Doyle, Huppert, Lube, Mader & Sparks (2007), Phys. Fluids 19, 106601; "
         "Larrieu, Staron & Hinch (2006), J. Fluid Mech. 554, 259"
@@ -554,6 +560,10 @@ class ColumnCollapse(Problem):
     def validate(self) -> None:
         if not self.x0 < self.length:
             raise ClawlikeInputError(f"x0 ({self.x0}) must be shorter than length ({self.length})")
+        if self.a <= 0.1:
+            raise ClawlikeInputError(
+                f"a must exceed 0.1 (the initial layer h_i = 0.1 x0 must be below the column "
+                f"height a x0), got {self.a}")
         if -1.0 < self.Ls_fall < 0.0:
             raise ClawlikeInputError(f"Ls_fall must be >= 0 or -1 (same as Ls), got {self.Ls_fall}")
         if self.friction == "pouliquen" and not self.theta1 < self.theta2:
@@ -662,7 +672,7 @@ class ColumnCollapse(Problem):
     def make_monitor(self, grid):
         q0, aux0 = self.initial_state(grid)
         cells = np.flatnonzero(q0[DEPTH] + aux0[DEPOSIT] > H_FRONT)
-        sedimenting = self.Ls > 0.0 or self.sedimentation_rate_fall > 0.0
+        sedimenting = self.Ls > 0.0  # the rate in force after t_r, when t_∞ is sought
         return CollapseMonitor(
             grid,
             int(cells[-1]) if cells.size else -1,
@@ -688,12 +698,17 @@ class ColumnCollapse(Problem):
     def summary(self, result):
         budget = result.extra.get("budget", {})
         added, clipped = budget.get("added", 0.0), budget.get("clipped", 0.0)
-        expected = self.base_mass + added + clipped
+        outflow = budget.get("outflow", 0.0)
+        expected = self.base_mass + added + clipped - outflow
         actual = float((result.q[DEPTH] + result.aux[DEPOSIT]).sum() * result.grid.dx)
+        reached_end = bool(result.q[DEPTH, -1] > H_FRONT or result.aux[DEPOSIT, -1] > H_FRONT)
         return {
-            "mass_error_rel": (actual - expected) / expected,
+            "mass_error_rel": (actual - expected) / (self.base_mass + added + clipped),
             "rained_m2": added,
             "clipped_m2": clipped,
+            "outflow_m2": outflow,
+            # the material reached the channel's end: runout_m is then only a lower bound
+            "reached_channel_end": reached_end or outflow > 1e-12 * self.base_mass,
         }
 
 

@@ -30,6 +30,7 @@ class DamBreak(Problem):
     references = ("Stoker (1957), Water Waves; Ritter (1892), Z. Ver. Dtsch. Ing. 36; "
                   "LeVeque (2002) §13.9")
     defaults = {"solver": "roe", "nx": 400, "t_final": 2.0, "limiter": "vanleer"}
+    components = ("h", "hu")
 
     h_left: float = parameter(3.0, units="m", help="depth left of the dam", minimum=0.0,
                               exclusive_minimum=True)
@@ -81,6 +82,8 @@ class LakeAtRest(Problem):
     title = "Lake at rest over steps and slopes"
     references = "LeVeque (1998), J. Comput. Phys. 146; Audusse et al. (2004), SIAM J. Sci. Comput."
     defaults = {"solver": "hydrostatic-hll", "nx": 200, "t_final": 1.0, "limiter": "mc"}
+    components = ("h", "hu")
+    required_aux = ("b",)
 
     surface: float = parameter(1.0, units="m", help="still free-surface elevation η",
                                minimum=0.0, exclusive_minimum=True)
@@ -133,6 +136,7 @@ class ShallowRiemann(Problem):
     title = "Shallow-water Riemann problem (exact, dry states and vacuum)"
     references = "Toro (2001), Shock-Capturing Methods for Free-Surface Shallow Flows, ch. 5"
     defaults = {"solver": "hlle", "nx": 400, "t_final": 0.5, "limiter": "mc"}
+    components = ("h", "hu")
 
     h_left: float = parameter(1.0, units="m", help="depth left of x0", minimum=0.0)
     u_left: float = parameter(-1.9, units="m s-1", help="velocity left of x0")

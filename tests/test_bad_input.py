@@ -66,12 +66,30 @@ BAD_COMMANDS = [
     (["run", "sedimenting-collapse", "--set", "rain_momentum=perhaps"], "must be true or false"),
     (["run", "sedimenting-collapse", "--set", "mu=inf"], "mu must be finite"),
     (["run", "mangeney", "--set", "theta=95"], "theta must be <= 89.0"),
+    (["run", "sedimenting-collapse", "--set", "a=0.05"], "a must exceed 0.1"),
+    (["run", "sedimenting-collapse", "--solver", "acoustics"], "solves for pressure"),
+    (["run", "sedimenting-collapse", "--solver", "roe"], "ignores the b field"),
+    (["run", "lake-at-rest", "--solver", "hlle"], "ignores the b field"),
     (["info", "/nonexistent/run.nc"], "no such file"),
     (["plot", "/nonexistent/run.nc"], "no such file"),
     (["run", "--from", "/nonexistent/run.nc"], "no such file"),
     (["run", "dam-break", "-o", "/nonexistent/dir/out.nc"], "does not exist"),
     (["convergence", "dam-break", "--nx", "10,abc"], "--nx expects a comma list"),
     (["convergence", "lake-at-rest", "--nx", "10,20"], "has no exact solution"),
+    (["convergence", "dam-break", "--nx", "10,10"], "--nx has repeated values"),
+    (["convergence", "dam-break", "--nx", "10,20", "--component", "hv"], "did you mean 'h'"),
+    (["convergence", "dam-break", "--nx", "10,20", "--component", "7"], "out of range"),
+    (["convergence", "dam-break", "--nx", "10,20", "--set", "nx=5"], "the grids of a"),
+    (["convergence", "dam-break", "--nx", "10,20", "-o", "/nonexistent/t.csv"], "cannot write"),
+    (["convergence", "dam-break", "--nx", "10,20", "-o", "table.txt"], "as .csv or .nc"),
+    (["convergence", "dam-break", "--nx", "10,20", "--figure", "/nonexistent/f.png"],
+     "cannot write"),
+    (["convergence", "dam-break", "--nx", "10,20", "--figure", "wp.pgn"], "unknown format"),
+    (["sweep", "dam-break", "--vary", "h_left=2,3", "--workers", "0"], "must be at least 1"),
+    (["sweep", "dam-break", "--vary", "h_left=2,3", "--figure", "/nonexistent/f.png"],
+     "cannot write"),
+    (["scaling", "--a", "3,5", "--figure", "/nonexistent/s.png"], "cannot write"),
+    (["scaling", "--a", "3,5", "--set", "a=4"], "given by --a"),
 ]
 
 
@@ -98,6 +116,36 @@ def test_bad_toml_files(tmp_path, text, fragment, capsys):
     assert main(["run", "dam-break", "--config", str(scene)]) == 2
     err = capsys.readouterr().err.strip()
     assert fragment in err and len(err.splitlines()) == 1
+
+
+def test_toml_file_that_is_not_text_or_repeats_a_key(tmp_path, capsys):
+    binary, twice = tmp_path / "binary.toml", tmp_path / "twice.toml"
+    binary.write_bytes(b"\xff\xfe\x00")
+    twice.write_text("h_left = 2.0\n[parameters]\nh_left = 2.5\n")
+    for scene, fragment in [(binary, "is not UTF-8 text"), (twice, "'h_left' is given twice")]:
+        assert main(["run", "dam-break", "--config", str(scene)]) == 2
+        err = capsys.readouterr().err.strip()
+        assert fragment in err and len(err.splitlines()) == 1, err
+
+
+def test_toml_file_names_the_problem(tmp_path, capsys):
+    scene = tmp_path / "scene.toml"
+    scene.write_text('problem = "dam-break"\nnx = 50\nt_final = 0.1\n')
+    assert main(["run", "--config", str(scene), "--json"]) == 0
+    assert '"problem": "dam-break"' in capsys.readouterr().out
+    assert main(["run", "burgers", "--config", str(scene)]) == 2
+    assert "a scene of problem 'dam-break', not 'burgers'" in capsys.readouterr().err
+
+
+def test_plot_rejects_unknown_figure_format(tmp_path, capsys):
+    run = tmp_path / "dam.nc"
+    assert main(["run", "dam-break", "--nx", "20", "--set", "frames=1", "-o", str(run),
+                 "--quiet"]) == 0
+    for argv in (["plot", str(run), "-o", str(tmp_path / "fig.pgn")],
+                 ["plot", str(run), "--animate", str(tmp_path / "anim.mp4")]):
+        assert main(argv) == 2, argv
+        err = capsys.readouterr().err.strip()
+        assert "unknown format" in err and len(err.splitlines()) == 1, err
 
 
 def test_good_toml_file_is_used(tmp_path, capsys):

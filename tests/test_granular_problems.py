@@ -174,7 +174,8 @@ def test_fwave_with_prelayer_counts_clipping_and_agrees():
     clipped volume counted) closes to round-off and the run-out is within 2 cells of HLL's."""
     result = run(solver="fwave", prelayer=1e-8)
     _check_budget_positivity_and_stop(result)
-    assert result.summary["runout_m"] == pytest.approx(0.80, abs=2 * COARSE)
+    hll = run()  # the default solver, hydrostatic-hll, on the same grid
+    assert result.summary["runout_m"] == pytest.approx(hll.summary["runout_m"], abs=2 * COARSE)
 
 
 def test_second_order_counts_its_clipping():

@@ -161,3 +161,22 @@ def test_wedge_removal_on_a_coarse_grid():
     sim, result = collapse(dx=0.01)
     assert result.summary["wedge_time_s"] > 0.0
     assert result.summary["wedge_time_s"] < result.summary["rain_time_s"]
+
+
+def test_material_leaving_the_channel_is_counted_in_the_budget():
+    """No friction, no sedimentation: the layer flows out of the 2 m channel. The outflow
+    through the open end closes the mass budget, and the run-out is flagged a lower bound."""
+    sim = clawlike.simulation("sedimenting-collapse", mu=0.0, Ls=0.0, wedge="none", dx=4e-3,
+                              t_final=2.0)
+    result = sim.run()
+    assert result.summary["outflow_m2"] > 0.0
+    assert result.summary["reached_channel_end"] is True
+    assert abs(result.summary["mass_error_rel"]) < 1e-12
+
+
+def test_sedimentation_only_while_falling_still_stops():
+    """Ls = 0 after t_r (Ls_fall = 0.35 before): friction stops the layer, and the run ends."""
+    sim, result = collapse(Ls=0.0, Ls_fall=0.35)
+    static = result.summary["static_time_s"]
+    assert static is not None and math.isfinite(static)
+    assert static < sim.settings.t_final and result.t < sim.settings.t_final

@@ -34,7 +34,7 @@ def limiter_id(name: str) -> int:
         ) from None
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def phi_scalar(theta: float, limiter: int) -> float:
     """φ(θ) for one value; ``limiter`` is an id from :data:`LIMITERS`."""
     if limiter == 0:  # unlimited Lax-Wendroff

@@ -117,7 +117,8 @@ class RunSettings:
             raise ClawlikeInputError(f"max_steps must be at least 1, got {self.max_steps}")
         times = self.output_times
         if times and (any(b <= a for a, b in zip(times, times[1:], strict=False)) or times[0] < 0):
-            raise ClawlikeInputError("output_times must be increasing and >= 0")
+            raise ClawlikeInputError(
+                f"output_times must be increasing and >= 0, got {', '.join(map(str, times))}")
 
     @classmethod
     def names(cls) -> list[str]:
@@ -142,5 +143,5 @@ def _parse_times(value: Any) -> tuple[float, ...]:
     except (TypeError, ValueError):
         raise ClawlikeInputError(f"output_times must be a list of numbers, got {value!r}") from None
     if any(not math.isfinite(t) for t in times):
-        raise ClawlikeInputError("output_times must be finite")
+        raise ClawlikeInputError(f"output_times must be finite, got {value!r}")
     return times

@@ -138,10 +138,10 @@ class ShallowRiemann(Problem):
     defaults = {"solver": "hlle", "nx": 400, "t_final": 0.5, "limiter": "mc"}
     components = ("h", "hu")
 
-    h_left: float = parameter(1.0, units="m", help="depth left of x0", minimum=0.0)
-    u_left: float = parameter(-1.9, units="m s-1", help="velocity left of x0")
-    h_right: float = parameter(1.0, units="m", help="depth right of x0", minimum=0.0)
-    u_right: float = parameter(1.9, units="m s-1", help="velocity right of x0")
+    h_left: float = parameter(1.0, units="m", help="depth left of x = 0", minimum=0.0)
+    u_left: float = parameter(-1.9, units="m s-1", help="velocity left of x = 0")
+    h_right: float = parameter(1.0, units="m", help="depth right of x = 0", minimum=0.0)
+    u_right: float = parameter(1.9, units="m s-1", help="velocity right of x = 0")
     g: float = parameter(1.0, units="m s-2", help="gravity", minimum=0.0,
                          exclusive_minimum=True)
     half_width: float = parameter(2.0, units="m", help="domain is [-half_width, half_width]",

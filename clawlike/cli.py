@@ -254,6 +254,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 #: Subcommands defined in their own modules: each has ``add_parser(subparsers, name)``.
 EXTRA_COMMANDS: dict[str, str] = {"convergence": "clawlike.convergence",
+                                  "bench": "clawlike.bench_cli",
                                  "sweep": "clawlike.sweep", "scaling": "clawlike.scaling"}
 
 

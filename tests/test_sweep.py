@@ -117,6 +117,8 @@ def _command(out, *extra):
         "a=3,4,5,7,10,14,20",
         "--set",
         "dx=0.004",
+        "--set",
+        "kernel=numpy",  # slow members (about 0.2 s each), so the kill lands mid-sweep
         "--workers",
         "1",
         "-o",

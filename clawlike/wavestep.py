@@ -217,6 +217,12 @@ def _limited_factor(w_h, w_hu, up_h, up_hu, s, dtdx, limiter, fwave):
 
 
 @numba.njit(cache=True, error_model="numpy")
+def _flat(a):
+    """The elements of ``a`` in Fortran order as a 1-D array (a view when ``a`` is F-contiguous)."""
+    return np.ascontiguousarray(a.T).reshape(a.size)
+
+
+@numba.njit(cache=True, error_model="numpy")
 def _update_two_by_two(q, waves, speeds, amdq, apdq, dtdx, limiter, fwave, positive):
     """:func:`update_compiled` for two equations and two waves (shallow water), unrolled.
 
@@ -226,17 +232,24 @@ def _update_two_by_two(q, waves, speeds, amdq, apdq, dtdx, limiter, fwave, posit
     """
     m = q.shape[1]
     first, last = NUM_GHOST, m - NUM_GHOST
+    # Flat interface-major views, w[4 j + 2 p + k] = waves[k, p, j] and
+    # sp[2 j + p] = speeds[p, j] (no copy for the Fortran-ordered arrays of a
+    # Simulation): the strides become constants and the upwind index needs no
+    # negative-index wraparound, which the 3-D indexing paid at every access.
+    w = _flat(waves)
+    sp = _flat(speeds)
     correction = np.empty((2, m - 1))
     for j in range(first - 1, last):
         corr_h = 0.0
         corr_hu = 0.0
         for p in range(2):
-            s = speeds[p, j]
-            upwind = j - 1 if s > 0.0 else j + 1
-            factor = _limited_factor(waves[0, p, j], waves[1, p, j], waves[0, p, upwind],
-                                     waves[1, p, upwind], s, dtdx, limiter, fwave)
-            corr_h += factor * waves[0, p, j]
-            corr_hu += factor * waves[1, p, j]
+            s = sp[2 * j + p]
+            c = 4 * j + 2 * p  # this wave; its upwind twin is one interface (4) away
+            upwind = c - 4 if s > 0.0 else c + 4
+            factor = _limited_factor(w[c], w[c + 1], w[upwind], w[upwind + 1], s, dtdx,
+                                     limiter, fwave)
+            corr_h += factor * w[c]
+            corr_hu += factor * w[c + 1]
         correction[0, j] = corr_h
         correction[1, j] = corr_hu
     bad = False

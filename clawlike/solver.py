@@ -135,6 +135,8 @@ class Simulation:
         self._allocate(np.asarray(q0, dtype=float), np.asarray(aux0, dtype=float))
         self.lower_bc, self.upper_bc = problem.boundaries()
         self._compiled_fill = self._compiled_boundaries()
+        self._fill_args = (None if self._compiled_fill is None
+                           else (self.qbc, self.auxbc, *self._compiled_fill))
         self.sources = list(problem.sources(settings))
         self.memory = [src.initial_memory() for src in self.sources]
         self.budget = {"added": 0.0}
@@ -263,16 +265,15 @@ class Simulation:
     # -- one step ------------------------------------------------------------------------------
     def _riemann(self, dt: float) -> float:
         """Fill ghosts and solve at every interface of the window; return the Courant number."""
-        if self._compiled_fill is not None:
-            fill_compiled(self.qbc, self.auxbc, *self._compiled_fill)
+        if self._fill_args is not None:
+            fill_compiled(*self._fill_args)
         else:
             self.fill_ghost_cells()
-        views = self._views if self._views_window == self.window else self._window_views()
-        qw, q_l, q_r, aux_l, aux_r, _, waves, speeds, amdq, apdq = views
-        if self._window_kernel is not None:
-            smax = self._window_kernel(qw, views[5], self._params, waves, speeds, amdq, apdq)
-            self._last = (qw, waves, speeds, amdq, apdq)
-            return smax * (dt / self._dx)
+        if self._views_window != self.window:
+            self._window_views()
+        if self._window_kernel is not None:  # the common case, kept short
+            return self._window_kernel(*self._window_args) * (dt / self._dx)
+        qw, q_l, q_r, aux_l, aux_r, _, waves, speeds, amdq, apdq = self._views
         if self._kernel is not None:
             self._kernel(q_l, q_r, aux_l, aux_r, self._params, waves, speeds, amdq, apdq)
         else:
@@ -291,6 +292,9 @@ class Simulation:
                            self._waves[:, :, : m - 1], self._speeds[:, : m - 1],
                            self._amdq[:, : m - 1], self._apdq[:, : m - 1])
             self._views_window = self.window
+            views = self._views
+            self._last = (views[0], *views[6:])
+            self._window_args = (views[0], aw, self._params, *views[6:])
         return self._views
 
     def _hyperbolic_update(self, dt: float) -> None:
@@ -307,6 +311,8 @@ class Simulation:
         if self._kernel is not None:
             finite = update_compiled(qw, waves, speeds, amdq, apdq, dtdx, second,
                                      self._limiter, self._fwave, positive)
+            if finite and not at_boundary:
+                return
         else:
             finite = update_numpy(qw, waves, speeds, amdq, apdq, dtdx, second,
                                   self.settings.limiter, self.rp.fwave, positive)
@@ -343,34 +349,45 @@ class Simulation:
     def step(self, dt: float) -> float:
         """Take one accepted step of at most ``dt``; return the Δt actually taken."""
         cfl_max, cfl, strang = self._cfl_max, self._cfl, self._strang
-        while True:
-            if strang:
-                saved = (self.qbc.copy(), self.auxbc.copy(), copy.deepcopy(self.memory),
-                         dict(self.budget))
-                self._sources(self.t, 0.5 * dt)
+        if not strang:  # the common case: sources (if any) once, after the update
+            nu = self._riemann(dt)
+            while not nu <= cfl_max:  # also catches NaN
+                if not math.isfinite(nu):
+                    raise self._nonfinite("in the Riemann solve")
+                self.rejected += 1
+                dt = dt * cfl / nu
+                nu = self._riemann(dt)
+            self._hyperbolic_update(dt)
+            if self.sources:
+                self._sources(self.t, dt)
+            return self._finish_step(dt, nu)
+        while True:  # strang: a rejected step must undo its first half source step
+            saved = (self.qbc.copy(), self.auxbc.copy(), copy.deepcopy(self.memory),
+                     dict(self.budget))
+            self._sources(self.t, 0.5 * dt)
             nu = self._riemann(dt)
             if not math.isfinite(nu):
                 raise self._nonfinite("in the Riemann solve")
             if nu <= cfl_max:
                 break
             self.rejected += 1
-            if strang:
-                self.qbc[...], self.auxbc[...] = saved[0], saved[1]
-                for memory, before in zip(self.memory, saved[2], strict=True):
-                    memory.clear()
-                    memory.update(before)
-                self.budget.clear()
-                self.budget.update(saved[3])
+            self.qbc[...], self.auxbc[...] = saved[0], saved[1]
+            for memory, before in zip(self.memory, saved[2], strict=True):
+                memory.clear()
+                memory.update(before)
+            self.budget.clear()
+            self.budget.update(saved[3])
             dt = dt * cfl / nu
         self._hyperbolic_update(dt)
-        if strang:
-            self._sources(self.t + 0.5 * dt, 0.5 * dt, reverse=True)
-        elif self.sources:
-            self._sources(self.t, dt)
+        self._sources(self.t + 0.5 * dt, 0.5 * dt, reverse=True)
+        return self._finish_step(dt, nu)
+
+    def _finish_step(self, dt: float, nu: float) -> float:
+        """Advance the clock, propose the next Δt from this step's speeds, move the window."""
         self.t += dt
         self.steps += 1
         smax_dt = nu / dt if dt > 0 else 0.0  # = max|s|/dx
-        self.dt_next = cfl / smax_dt if smax_dt > 0 else self.settings.dt_max
+        self.dt_next = self._cfl / smax_dt if smax_dt > 0 else self.settings.dt_max
         if self.active is not None:
             self._update_window()
         return dt

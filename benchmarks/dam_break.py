@@ -106,7 +106,7 @@ def main() -> None:
                 f"{r['numpy_wall_time_s']:.4f} | {r['numpy_over_clawlike']:.1f}x |")
         if have_pyclaw:
             line += (f" {r['pyclaw_wall_time_s']:.4f} | {r['pyclaw_l1_error_rel']:.2e} | "
-                     f"{r['clawlike_over_pyclaw']:.2f} |")
+                     f"{r['clawlike_over_pyclaw']:.3f} |")
         lines.append(line)
     table = "\n".join(lines)
     note = (f"Numba compile/cache-load time (excluded above): {compile_s:.2f} s. "

@@ -551,15 +551,25 @@ def _roe_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
     """:func:`_roe_kernel` on interfaces i+1/2 of a window ``q`` (cells i, i+1); returns max|s|.
 
     Both kernels call :func:`_roe_interface` with the per-cell quantities
-    (u, √h) of :func:`_roe_cell_1`, so the results are identical; here
+    (u, √h) of :func:`_roe_cell_1`, so the results are the same; here
     they are carried from one interface to the next instead of being computed
     twice. max|s| is NaN if a speed is NaN.
+
+    Quiet water: where both sides of an interface hold the same state as the
+    previous such interface (a uniform region), the waves and fluctuations are
+    zero and the speeds are those already computed for that state, so they are
+    reused (and so are the per-cell quantities, equal along the run). (Zero
+    waves may come out as +0.0 where the full formula gives −0.0.)
     """
     g = params[PARAM_GRAVITY]
     tol = params[PARAM_DRY_TOLERANCE]
     entropy_fix = params[PARAM_ENTROPY_FIX] != 0.0
     smax = 0.0
     nan_seen = False
+    quiet_h = np.nan  # the state of the last uniform interface (NaN: none yet)
+    quiet_hu = np.nan
+    quiet_s1 = 0.0
+    quiet_s2 = 0.0
     h_r = q[DEPTH, 0]
     hu_r = q[MOMENTUM, 0]
     u_r, root_r = _roe_cell_1(h_r, hu_r, tol)
@@ -567,10 +577,21 @@ def _roe_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
         h_l, hu_l, u_l, root_l = h_r, hu_r, u_r, root_r
         h_r = q[DEPTH, i + 1]
         hu_r = q[MOMENTUM, i + 1]
+        if h_r == h_l and hu_r == hu_l and h_l == quiet_h and hu_l == quiet_hu:
+            for k in range(2):
+                for p in range(2):
+                    waves[k, p, i] = 0.0
+                amdq[k, i] = 0.0
+                apdq[k, i] = 0.0
+            speeds[WAVE_1, i] = quiet_s1
+            speeds[WAVE_2, i] = quiet_s2
+            continue  # the right cell has the left cell's state: u_r, root_r stay valid
         u_r, root_r = _roe_cell_1(h_r, hu_r, tol)
         out = _roe_interface(h_l, hu_l, u_l, root_l, h_r, hu_r, u_r, root_r, g, tol, entropy_fix)
         _store_1(out, i, waves, speeds, amdq, apdq)
         smax, nan_seen = _max_speed_1(smax, nan_seen, out[4], out[5])
+        if h_r == h_l and hu_r == hu_l:
+            quiet_h, quiet_hu, quiet_s1, quiet_s2 = h_l, hu_l, out[4], out[5]
     return np.nan if nan_seen else smax
 
 

@@ -59,3 +59,27 @@ def test_mixed_wall_and_outflow_fill(rng):
     fill_compiled(q2, aux2, *Wall().compiled_form(2), *Extrapolation().compiled_form(2), 2)
     np.testing.assert_array_equal(q, q2)
     np.testing.assert_array_equal(aux, aux2)
+
+
+@pytest.mark.parametrize("name", WINDOWED)
+def test_window_kernel_on_uniform_runs_equals_interface_kernel(name, rng):
+    """Long uniform stretches (where a window kernel may reuse the speeds of the same state),
+    the same state recurring after a disturbance, dry runs and a moving uniform state."""
+    solver = riemann_solvers.get(name)()
+    blocks = [(3.0, 0.0, 40), (1.0, 0.5, 3), (3.0, 0.0, 20), (0.0, 0.0, 10), (2.0, -1.2, 30)]
+    h = np.concatenate([np.full(n, depth) for depth, _, n in blocks])
+    hu = np.concatenate([np.full(n, depth * u) for depth, u, n in blocks])
+    h[55] += 1e-3  # a small disturbance inside a uniform block
+    q = np.asfortranarray([h, hu])
+    aux = np.zeros((solver.num_aux, q.shape[1]), order="F")
+    n = q.shape[1] - 1
+    out_a = [np.zeros((2, solver.num_waves, n)), np.zeros((solver.num_waves, n)),
+             np.zeros((2, n)), np.zeros((2, n))]
+    out_b = [np.full_like(a, np.nan) for a in out_a]
+    kernel, params = solver.kernel()
+    kernel(q[:, :-1], q[:, 1:], aux[:, :-1], aux[:, 1:], params, *out_a)
+    window, params = solver.window_kernel()
+    smax = window(q, aux, params, *out_b)
+    for a, b in zip(out_a, out_b, strict=True):
+        np.testing.assert_array_equal(a, b)  # -0.0 == 0.0: values identical
+    assert smax == np.abs(out_a[1]).max()

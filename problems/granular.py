@@ -484,7 +484,7 @@ class ColumnCollapse(Problem):
         "dx": 1e-3,
         "t_final": 5.0,
         "dt_max": 1e-2,
-        "frames": 20,
+        "frames": 100,  # a frame every 0.05 s: about 15 frames before a default run stops
     }
 
     a: float = parameter(

@@ -11,6 +11,7 @@ counted outward from the boundary mirrors interior cell k counted inward::
 
 from __future__ import annotations
 
+import abc
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -43,13 +44,13 @@ def _edge_cell(side: str, num_ghost: int, n: int) -> int:
 
 
 @dataclass(frozen=True)
-class Boundary:
+class Boundary(abc.ABC):
     """Base class. Subclasses implement :meth:`fill` for one side."""
 
+    @abc.abstractmethod
     def fill(self, qbc: np.ndarray, auxbc: np.ndarray, side: str, num_ghost: int,
              t: float) -> None:
         """Fill the ghost cells of ``side`` ("lower" or "upper") in place."""
-        raise NotImplementedError
 
     def describe(self) -> str:
         """Short human-readable description, stored in output files."""

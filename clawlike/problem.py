@@ -36,6 +36,7 @@ True
 
 from __future__ import annotations
 
+import abc
 import dataclasses
 import functools
 import math
@@ -149,7 +150,7 @@ class Monitor:
 
 
 @dataclass(frozen=True)
-class Problem:
+class Problem(abc.ABC):
     """Base class of every problem.
 
     Subclass as a frozen dataclass whose fields are :func:`parameter` s.
@@ -201,6 +202,7 @@ class Problem:
 
     def validate(self) -> None:
         """Cross-parameter checks; raise ClawlikeInputError. Override as needed."""
+        return None  # optional hook: nothing to check by default
 
     # -- construction from user input ---------------------------------------------------
     @classmethod
@@ -239,9 +241,9 @@ class Problem:
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
 
     # -- hooks ---------------------------------------------------------------------------
+    @abc.abstractmethod
     def domain(self) -> tuple[float, float]:
         """Lower and upper ends of the domain [m]."""
-        raise NotImplementedError
 
     def grid(self, nx: int | None = None, dx: float | None = None) -> Grid:
         """The grid for ``nx`` cells or spacing ``dx`` (default ``defaults["nx"]``)."""
@@ -252,9 +254,9 @@ class Problem:
             return Grid.from_spacing(lower, upper, dx)
         return Grid(lower, upper, nx if nx is not None else int(self.defaults.get("nx", 100)))
 
+    @abc.abstractmethod
     def initial_state(self, grid: Grid) -> tuple[np.ndarray, np.ndarray]:
         """Initial q, shape (num_eqn, num_cells), and aux, shape (num_aux, num_cells)."""
-        raise NotImplementedError
 
     def solver_parameters(self) -> dict[str, Any]:
         """Keyword arguments for the Riemann solver's constructor (e.g. ``{"g": 9.81}``)."""

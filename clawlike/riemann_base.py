@@ -24,6 +24,7 @@ arrays in place. Third-party solvers need only :meth:`solve`.
 
 from __future__ import annotations
 
+import abc
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, ClassVar
@@ -38,7 +39,7 @@ RiemannKernel = Callable[..., None]
 
 
 @dataclass(frozen=True)
-class RiemannSolver:
+class RiemannSolver(abc.ABC):
     """Base class of every Riemann solver.
 
     Subclasses are frozen dataclasses whose fields are the physical parameters
@@ -49,9 +50,9 @@ class RiemannSolver:
     (default False: the waves are jumps in q, not in the flux), ``conservative``
     (True when amdq + apdq = f(q_r) - f(q_l)), ``positive_component`` (index
     of a component, such as a depth, that the second-order correction must not
-    make negative), :meth:`flux` (the physical flux,
-    used by the tests), :meth:`kernel` (a Numba fast path) and
-    :meth:`max_speed`.
+    make negative), ``flux(q, aux)`` (the physical flux, shape (num_eqn, n),
+    used by the tests; a conservative solver must define it), :meth:`kernel` (a Numba
+    fast path) and :meth:`window_kernel` (a faster Numba path on a whole window).
     """
 
     name: ClassVar[str] = "unnamed"
@@ -64,6 +65,7 @@ class RiemannSolver:
     conservative: ClassVar[bool] = True
     positive_component: ClassVar[int | None] = None
 
+    @abc.abstractmethod
     def solve(
         self, q_l: np.ndarray, q_r: np.ndarray, aux_l: np.ndarray, aux_r: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -82,7 +84,6 @@ class RiemannSolver:
         speeds : ndarray, shape (num_waves, n)
         amdq, apdq : ndarray, shape (num_eqn, n)
         """
-        raise NotImplementedError(f"{type(self).__name__} must implement solve()")
 
     def kernel(self) -> tuple[RiemannKernel, np.ndarray] | None:
         """Return ``(compiled_kernel, params)`` for the fast path, or None.
@@ -105,10 +106,6 @@ class RiemannSolver:
         quantities once.
         """
         return None
-
-    def flux(self, q: np.ndarray, aux: np.ndarray) -> np.ndarray:
-        """Physical flux f(q), shape (num_eqn, n). Optional."""
-        raise NotImplementedError(f"{type(self).__name__} does not define flux()")
 
     def parameters(self) -> dict[str, Any]:
         """The solver's physical parameters as a plain dict."""

@@ -84,13 +84,14 @@ class SourceTerm:
     has_exact: ClassVar[bool] = False
     has_rhs: ClassVar[bool] = False
 
-    def step_exact(self, ctx: SourceContext, t: float, dt: float) -> None:
-        """Advance over [t, t + dt] exactly, in place."""
-        raise NotImplementedError(f"{type(self).__name__} has no exact update")
-
-    def rhs(self, q: np.ndarray, aux: np.ndarray, t: float) -> np.ndarray:
-        """Right-hand side ψ(q, aux, t), shape like ``q``."""
-        raise NotImplementedError(f"{type(self).__name__} has no right-hand side")
+    def __init_subclass__(cls, **kwargs) -> None:
+        """A term that declares an exact update or a right-hand side must define it:
+        ``step_exact(ctx, t, dt)`` (in place, over [t, t + dt]) for ``has_exact``, and
+        ``rhs(q, aux, t) -> ψ`` (shaped like q) for ``has_rhs``."""
+        super().__init_subclass__(**kwargs)
+        for flag, method in (("has_exact", "step_exact"), ("has_rhs", "rhs")):
+            if getattr(cls, flag) and not callable(getattr(cls, method, None)):
+                raise TypeError(f"{cls.__name__} sets {flag} but defines no {method}()")
 
     def initial_memory(self) -> dict:
         """Event state at t = 0."""
@@ -182,6 +183,8 @@ def advance_source(src: SourceTerm, ctx: SourceContext, t: float, dt: float,
     right-hand side; terms that only have an exact update (mass transfer,
     events) always use it.
     """
+    if not (src.has_exact or src.has_rhs):
+        raise TypeError(f"{type(src).__name__} offers neither step_exact() nor rhs()")
     if integrator == "exact" or not src.has_rhs:
         integrator = "exact" if src.has_exact else src.preferred_integrator()
     if integrator == "exact":

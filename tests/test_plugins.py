@@ -141,3 +141,30 @@ def test_clawpack_convention_function_runs_a_whole_problem():
     ours = clawlike.run("dam-break", nx=200, frames=1, solver="roe", kernel="numpy")
     theirs = clawlike.run("dam-break", nx=200, frames=1, riemann_solver=adapter)
     np.testing.assert_allclose(theirs.q, ours.q, rtol=1e-12, atol=1e-14)
+
+
+def test_mandatory_hooks_are_enforced_at_definition_or_construction():
+    """A Problem without initial_state, a solver without solve, or a source that claims an
+    exact update it does not define, is refused before it can run."""
+    from dataclasses import dataclass
+
+    @dataclass(frozen=True)
+    class NoInitialState(clawlike.Problem):
+        def domain(self):
+            return 0.0, 1.0
+
+    with pytest.raises(TypeError, match="initial_state"):
+        NoInitialState()
+
+    @dataclass(frozen=True)
+    class NoSolve(clawlike.RiemannSolver):
+        num_eqn = 1
+        num_waves = 1
+        components = ("q",)
+
+    with pytest.raises(TypeError, match="solve"):
+        NoSolve()
+
+    with pytest.raises(TypeError, match="defines no step_exact"):
+        class ClaimsExact(clawlike.SourceTerm):  # noqa: F841
+            has_exact = True

@@ -117,10 +117,9 @@ def test_conservative_fluctuations_sum_to_flux_difference(cls):
     q_l, q_r, aux_l, aux_r = interfaces(
         random_q(cls, N + 1, rng), random_aux(cls, N + 1, rng, True)
     )
-    try:
-        flux_jump = solver.flux(q_r, aux_r) - solver.flux(q_l, aux_l)
-    except NotImplementedError:
-        pytest.skip(f"{cls.name} defines no flux()")
+    # a solver that claims the conservation property must give its flux to be checked
+    assert callable(getattr(solver, "flux", None)), f"{cls.name} defines no flux()"
+    flux_jump = solver.flux(q_r, aux_r) - solver.flux(q_l, aux_l)
     _, _, amdq, apdq = solver.solve(q_l, q_r, aux_l, aux_r)
     np.testing.assert_allclose(amdq + apdq, flux_jump, rtol=0, atol=1e-13 * scale_of(flux_jump))
 

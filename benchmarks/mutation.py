@@ -399,8 +399,10 @@ class Slot:
                                 os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep)
         env = {"NUMBA_CACHE_DIR": str(cache), "CLAWLIKE_QUIET_COMPILE": "1",
                "PYTHONPATH": path, "MUTATION_FIRST": first}
+        # CI runs the default suite and the ``slow`` tests, so both may kill a mutant;
+        # ``expensive`` tests (run by hand only) may not.
         args = ["-x", "-q", "-p", "no:cacheprovider", "-p", "no:randomly", "-p", "mutation",
-                "-o", "addopts=", "-m", "not slow", *tests]
+                "-o", "addopts=", "-m", "not expensive", *tests]
         out_file = self.root / "pytest.out"
         start = time.perf_counter()
         self.server.stdin.write(json.dumps({"env": env, "args": args,

@@ -7,10 +7,11 @@ Gauss-Lobatto weight, Zhang & Shu 2010) for every case. Prints one row per
 case: for each shallow-water solver, the relative L1 error of h on the finest grid and the
 observed order, or FAIL (with why) / refused.
 
-    python benchmarks/hard_cases_weno.py [--markdown PATH] [--cases NAME,...]
+    python benchmarks/hard_cases_weno.py [--markdown PATH] [--cases NAME,...] [--solvers NAME,...]
 
-``--cases`` runs some cases only (their rows, in the table's order), so that groups of
-cases can run side by side on a loaded machine and their rows be put together.
+``--cases`` and ``--solvers`` run some cases or solvers only, so that groups can run side by
+side on a loaded machine; with ``--markdown`` naming an existing table, only the cells that
+were run are replaced in it (the other cells, and the text below the table, stay).
 """
 
 from __future__ import annotations
@@ -36,22 +37,52 @@ def cell(row: dict) -> str:
     return f"{row['l1']:.1e} ({order})"
 
 
+def merge(path: Path, cells: dict) -> str:
+    """The Markdown of ``path`` with the cells ``{(case, solver): text}`` replaced.
+
+    Rows are found by their case name in the first column, columns by the header
+    ``"<solver> weno5"``; every other line of the file is kept as it is.
+    """
+    lines = path.read_text().splitlines()
+    columns = [c.strip() for c in lines[0].strip("|").split("|")]
+    for i, line in enumerate(lines[2:], start=2):
+        if not line.startswith("| "):
+            break
+        fields = [f.strip() for f in line.strip("|").split("|")]
+        for (case, solver), text in cells.items():
+            if fields[0] == case:
+                fields[columns.index(f"{solver} weno5")] = text
+        lines[i] = "| " + " | ".join(fields) + " |"
+    return "\n".join(lines) + "\n"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--markdown", type=Path, help="also write the table as Markdown")
+    parser.add_argument("--markdown", type=Path,
+                        help="also write the table as Markdown (merged into it if it exists)")
     parser.add_argument("--cases", help="comma-separated case names (default: all)")
+    parser.add_argument("--solvers", help="comma-separated solver names (default: all)")
     args = parser.parse_args()
     names = args.cases.split(",") if args.cases else [case.name for case in hard_cases.CASES]
+    solvers = args.solvers.split(",") if args.solvers else list(hard_cases.SOLVERS)
+    unknown = sorted(set(solvers) - set(hard_cases.SOLVERS))
+    if unknown:
+        parser.error(f"unknown solver(s) {', '.join(unknown)}; "
+                     f"the shallow-water solvers are {', '.join(hard_cases.SOLVERS)}")
     fine: dict = {}
-    header = "| case | " + " | ".join(f"{s} weno5" for s in hard_cases.SOLVERS) + " |"
-    lines = [header, "|" + "---|" * (len(hard_cases.SOLVERS) + 1)]
+    cells: dict = {}
+    header = "| case | " + " | ".join(f"{s} weno5" for s in solvers) + " |"
+    lines = [header, "|" + "---|" * (len(solvers) + 1)]
     for case in (c for c in hard_cases.CASES if c.name in names):
         weno_case = dataclasses.replace(case, values={**case.values, **WENO})
-        rows = [hard_cases.run_case(weno_case, solver, 2, fine) for solver in hard_cases.SOLVERS]
+        rows = [hard_cases.run_case(weno_case, solver, 2, fine) for solver in solvers]
+        cells.update({(case.name, r["solver"]): cell(r) for r in rows})
         lines.append(f"| {case.name} | " + " | ".join(cell(r) for r in rows) + " |")
         print(lines[-1], flush=True)
     table = "\n".join(lines)
-    if args.markdown:
+    if args.markdown and args.markdown.exists():
+        args.markdown.write_text(merge(args.markdown, cells))
+    elif args.markdown:
         args.markdown.write_text(table + "\n")
     print(table)
 

@@ -6,6 +6,11 @@ the bump and the bowl; a lake at rest is its own solution), run by the WENO5 met
 (clawlike.mol_shallow: hydrostatic reconstruction, Zhang-Shu positivity limiter) with
 ssp-rk104 at the Courant number of the positivity theorem (6 · 1/24 = 0.25, Zhang & Shu 2010),
 for every shallow-water solver. A solver blind to the bed is refused there (exit 2: skipped).
+
+The whole module is marked ``slow``: at the positivity limiter's Courant number these runs
+took about 300 s of a 1080 s default suite on a loaded machine (``--durations``, 2026-12-18),
+so they run in CI's second call (``pytest -m slow``, see .ci/run), not in the default suite.
+The tests of 1600/3200 cells and of 30 s steady flows are ``expensive`` (run by hand).
 """
 
 from __future__ import annotations
@@ -26,7 +31,7 @@ from test_hard_cases_tools import (
 
 from clawlike.registry import riemann_solvers
 
-pytestmark = pytest.mark.validation
+pytestmark = [pytest.mark.validation, pytest.mark.slow]
 
 WENO = {"scheme": "weno5", "time_integrator": "ssp-rk104", "cfl": 0.22, "cfl_max": 0.25}
 #: Ritter's dam break (g = 1, h_l = 1, dam at 0, t = 1): h = 4/9 at the dam (Ritter 1892).

@@ -15,6 +15,7 @@ from test_riemann_contract import ENTROPY_CASES, harten_hyman_by_hand, run_kerne
 
 from clawlike.registry import riemann_solvers
 from clawlike.riemann.compiled import max_speed
+from clawlike.riemann.shallow_water.after_step import bed_source_time_term
 from clawlike.wavestep import update_compiled
 
 WINDOWED = [name for name, cls in riemann_solvers.items() if cls().window_kernel() is not None]
@@ -143,3 +144,201 @@ def test_update_compiled_reports_a_non_finite_cell(num_eqn, second_order, bad):
     assert update_compiled(q, waves, speeds, amdq, apdq, 0.1, second_order, 4, False)
     q[num_eqn - 1, 6] = bad
     assert not update_compiled(q, waves, speeds, amdq, apdq, 0.1, second_order, 4, False)
+
+
+# --- George's middle-state estimates (augmented.py middle_state_speeds) ---------------------
+
+def _toro_wave_function(h, h_k, g):
+    """Toro (2001, §5.3) f_K(h): the velocity jump across a rarefaction (h <= h_K) or shock."""
+    if h <= h_k:
+        return 2.0 * (math.sqrt(g * h) - math.sqrt(g * h_k))
+    return (h - h_k) * math.sqrt(0.5 * g * (1.0 / h + 1.0 / h_k))
+
+
+def _phi(h, h_l, u_l, h_r, u_r, g):
+    """φ(h) = f_L(h) + f_R(h) + u_R - u_L, whose root is the exact middle depth h*."""
+    return _toro_wave_function(h, h_l, g) + _toro_wave_function(h, h_r, g) + u_r - u_l
+
+
+def _exact_middle_depth(h_l, u_l, h_r, u_r, g):
+    from scipy.optimize import brentq
+
+    return brentq(_phi, 1e-12, 100.0 * max(h_l, h_r), args=(h_l, u_l, h_r, u_r, g),
+                  xtol=1e-15, rtol=1e-15)
+
+
+def _estimated_middle_depth(h_l, u_l, h_r, u_r, g):
+    """h_m of middle_state_speeds, recovered from s_2m - s_1m = 2 c_m = 2 √(g h_m)."""
+    from clawlike.riemann.shallow_water.augmented import middle_state_speeds
+
+    s_1m, s_2m = middle_state_speeds(h_l, u_l, h_r, u_r, g, 1e-10)
+    return (0.5 * (s_2m - s_1m)) ** 2 / g
+
+
+# (h_l, u_l, h_r, u_r) at g = 9.81 with φ(h_min) < 0 < φ(h_max): a rarefaction on the deep
+# side and a shock on the shallow one. No h_max·h_min = 1 (where '/' -> '*' in f_max is exact).
+SHOCK_AND_RAREFACTION = [(3.0, 0.0, 1.0, 0.0), (1.0, 0.0, 3.0, 0.0), (2.0, 0.5, 0.4, -0.3),
+                         (0.3, 1.0, 1.7, 0.2)]
+# φ(h_max) < 0: two shocks (colliding streams); at the first two φ(h_max) is close enough to 0
+# that f_max with (h_max + h_min) for (h_max - h_min), or × h_max h_min = 1.5 for /, is positive.
+TWO_SHOCKS = [(1.0, 1.0, 1.5, -1.0), (1.5, 0.8, 1.0, -1.2), (0.6, 0.9, 0.5, -0.9)]
+
+
+@pytest.mark.validation
+@pytest.mark.parametrize("state", SHOCK_AND_RAREFACTION)
+def test_middle_depth_of_a_shock_and_a_rarefaction_is_george_secant_step(state):
+    """George (2008, §3.2): one secant step on φ from h_min to h_max, an upper bound of h*.
+
+    Two references, neither the kernel's code: (1) the secant root
+    h_min - φ(h_min)(h_max - h_min)/(φ(h_max) - φ(h_min)) with φ written here from Toro's
+    f_K; tolerance 1e-12 relative, round-off (each side is ~20 rounded operations on O(1)
+    numbers, ~1e-15 each, and h_m comes back through (s_2m - s_1m)²/4g with |s| / c_m < 5);
+    (2) the exact middle depth h* (root of φ by brentq to 1e-15): φ is increasing and
+    concave (Toro 2001, §5.3), so its chord lies below it on [h_min, h_max] and its root is
+    in [h*, h_max]. Kills ``augmented.py middle_state_speeds f_max: (h_max - h_min) ->
+    (h_max + h_min)`` and ``(h_max + h_min) / (h_max h_min) -> * (h_max h_min)`` (mutation
+    run 2): both change φ(h_max), the secant's slope, and put the estimate below h*
+    (at (3, 0, 1, 0): 1.62 and 1.46 where h* = 1.85 and the secant gives 1.95).
+    """
+    g = 9.81
+    h_l, u_l, h_r, u_r = state
+    h_min, h_max = min(h_l, h_r), max(h_l, h_r)
+    f_min, f_max = _phi(h_min, *state, g), _phi(h_max, *state, g)
+    assert f_min < 0.0 < f_max  # the case is a shock and a rarefaction
+    secant = h_min - f_min * (h_max - h_min) / (f_max - f_min)
+    estimate = _estimated_middle_depth(*state, g)
+    assert estimate == pytest.approx(secant, rel=1e-12)
+    exact = _exact_middle_depth(*state, g)
+    assert exact <= estimate <= h_max
+
+
+@pytest.mark.validation
+@pytest.mark.parametrize("state", TWO_SHOCKS)
+def test_middle_speeds_of_two_shocks_are_one_newton_step_above_both_depths(state):
+    """George (2008, §3.2): for two shocks (φ(h_max) < 0) one Newton step on √h from h_max.
+
+    The kernel returns s_1m = u_l - f_L(h_m) - √(g h_m) and s_2m = u_r + f_R(h_m) + √(g h_m)
+    (Toro's shock relations at its estimate h_m); the depth each speed stands for is found
+    here by inverting that relation (monotone in h). References, neither the kernel's code:
+    (1) the exact middle depth h* (root of φ, Toro's f_K written here) exceeds h_max, both
+    waves being shocks, and so must both depths, a Newton step up from √h_max where φ < 0 and
+    φ is increasing; (2) the Newton step itself with the slope dφ/d√h taken here by a central
+    difference of φ, step 1e-6 √h_max: truncation ~1e-12 and cancellation ~1e-16/1e-6 = 1e-10
+    relative in the slope, which moves h_m by that fraction of the step h_m - h_max, and the
+    inversions by brentq to 1e-15: 1e-8 relative on h_m. Kills ``augmented.py
+    middle_state_speeds f_max: (h_max - h_min) -> (h_max + h_min)`` and
+    ``(h_max + h_min) / (h_max h_min) -> * (h_max h_min)``: at the first two states the
+    mutated f_max is positive (5.1 and 0.14 where φ(h_max) = -0.57), so the kernel takes the
+    secant branch, whose depth is at most h_max = 1.5 (h* = 1.61).
+    """
+    from scipy.optimize import brentq
+
+    from clawlike.riemann.shallow_water.augmented import middle_state_speeds
+
+    g = 9.81
+    h_l, u_l, h_r, u_r = state
+    h_max = max(h_l, h_r)
+    assert _phi(h_max, *state, g) < 0.0  # two shocks
+    assert _exact_middle_depth(*state, g) > h_max
+    s_1m, s_2m = middle_state_speeds(h_l, u_l, h_r, u_r, g, 1e-10)
+
+    def left(h):
+        return u_l - _toro_wave_function(h, h_l, g) - math.sqrt(g * h) - s_1m
+
+    def right(h):
+        return u_r + _toro_wave_function(h, h_r, g) + math.sqrt(g * h) - s_2m
+
+    depths = [brentq(f, 1e-12, 100.0 * h_max, xtol=1e-15, rtol=1e-15) for f in (left, right)]
+
+    def psi(xi):  # φ as a function of ξ = √h
+        return _phi(xi * xi, *state, g)
+
+    xi0 = math.sqrt(h_max)
+    step = 1e-6 * xi0
+    slope = (psi(xi0 + step) - psi(xi0 - step)) / (2.0 * step)
+    newton = (xi0 - psi(xi0) / slope) ** 2
+    assert newton > h_max
+    assert depths == pytest.approx([newton, newton], rel=1e-8)
+
+
+# --- the bed source's Lax-Wendroff term (after_step.py bed_source_time_term) ----------------
+
+def _wave_over_a_bump(m, g=9.81):
+    """A wet window of m cells (Δx = 0.1 m): bed b = 0.2 exp(-x²), a 2 cm hump moving right
+    on a lake at surface 1 m; its fluctuations from the f-wave solver (the one that uses the
+    term). Returns (q, aux, amdq, apdq, dtdx, params, dx)."""
+    dx = 0.1
+    x = (np.arange(m) - m / 2 + 0.5) * dx
+    b = 0.2 * np.exp(-x * x)
+    eta = 1.0 + 0.02 * np.exp(-4.0 * (x - 0.3) ** 2)
+    h = eta - b
+    hu = 0.02 * np.sqrt(g) * np.exp(-4.0 * (x - 0.3) ** 2)
+    q = np.asfortranarray(np.array([h, hu]))
+    aux = np.asfortranarray(b[None, :])
+    solver = riemann_solvers.get("fwave")(g=g)
+    _, _, amdq, apdq = solver.solve(q[:, :-1], q[:, 1:], aux[:, :-1], aux[:, 1:])
+    params = solver.after_step()[1]
+    dtdx = 0.5 / math.sqrt(g * float(h.max()))  # Courant number ~0.5
+    return q, aux, np.asfortranarray(amdq), np.asfortranarray(apdq), dtdx, params, dx
+
+
+@pytest.mark.validation
+def test_bed_source_time_term_is_half_dt_squared_psi_q_of_the_steps_own_depth_change():
+    """The term is ½ Δt² ψ_q q_t = ½ Δt² (0, -g b_x h_t) with h_t the depth change per unit
+    time of the same step's first-order update (wavestep.update_compiled, the code that
+    decides which fluctuations a cell receives) and b_x the centred difference of the bed.
+
+    Reference: the Taylor term of the derivation in the function's Notes, evaluated here
+    from the update's own Δh (not from the fluctuation indices the kernel uses): in cell i,
+    Δ(hu)_i = ½ Δt² (-g (b_i+1 - b_i-1)/(2Δx)) (Δh_i/Δt). Depths unchanged (mass is
+    untouched). Tolerance 1e-12 relative to the largest increment: the two sides are the same
+    product taken in another order, a few roundings of ~1e-16. Kills ``after_step.py
+    bed_source_time_term: apdq[0, i - 1] -> apdq[0, i + 1]`` (mutation run 3, line 89): the
+    fluctuation from two interfaces away, which differs wherever the flow is not uniform; the
+    wave over the bump (tests/test_hard_cases_bed.py) only sees it as an O(Δx²) change.
+    """
+    q, aux, amdq, apdq, dtdx, params, dx = _wave_over_a_bump(40)
+    g = params[0]
+    dt = dtdx * dx
+    stepped = q.copy()
+    num_waves = 2
+    waves = np.zeros((2, num_waves, q.shape[1] - 1))
+    speeds = np.zeros((num_waves, q.shape[1] - 1))
+    assert update_compiled(stepped, waves, speeds, amdq, apdq, dtdx, False, 0, True)
+    h_t = (stepped[0] - q[0]) / dt
+    b = aux[0]
+    b_x = np.zeros_like(b)
+    b_x[1:-1] = (b[2:] - b[:-2]) / (2.0 * dx)
+    want = 0.5 * dt * dt * (-g * b_x * h_t)
+    want[:2] = want[-2:] = 0.0  # only the updated cells 2 .. m-3 (NUM_GHOST = 2)
+    out = q.copy()
+    bed_source_time_term(out, aux, amdq, apdq, dtdx, params)
+    np.testing.assert_array_equal(out[0], q[0])
+    got = out[1] - q[1]
+    assert np.abs(want).max() > 1e-8  # the term is not trivially zero here
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * np.abs(want).max())
+
+
+@pytest.mark.validation
+def test_bed_source_time_term_changes_only_the_windows_updated_cells():
+    """The window is a view of the full ghosted array (timeloop.Simulation: qbc[:, lo:lo+m]),
+    and the term may change only its updated cells NUM_GHOST .. m-NUM_GHOST-1 (its
+    docstring): the cells beyond are ghost cells or, in a windowed run, real cells of the
+    domain. Exact (no arithmetic on the cells that must not change): the parent arrays around
+    the window hold wet cells and non-zero fluctuations, and every cell outside the updated
+    range keeps its bits. Kills ``after_step.py bed_source_time_term: q.shape[1] - NUM_GHOST
+    -> q.shape[1] + NUM_GHOST`` (mutation run 3, line 87), which runs the loop 2 NUM_GHOST
+    cells further: into the window's last ghost cells and past its end (out of bounds
+    without a parent array).
+    """
+    pad, m = 4, 30
+    q, aux, amdq, apdq, dtdx, params, _ = _wave_over_a_bump(m + 2 * pad)
+    window = slice(pad, pad + m)
+    before = q.copy()
+    bed_source_time_term(q[:, window], aux[:, window], amdq[:, pad:pad + m - 1],
+                         apdq[:, pad:pad + m - 1], dtdx, params)
+    inside = np.arange(pad + 2, pad + m - 2)  # NUM_GHOST = 2
+    outside = np.setdiff1d(np.arange(q.shape[1]), inside)
+    np.testing.assert_array_equal(q[:, outside], before[:, outside])
+    np.testing.assert_array_equal(q[0], before[0])
+    assert np.all(q[1, inside] != before[1, inside])  # the term acts where it should

@@ -21,6 +21,10 @@ RHO, BULK = 4.0, 9.0  # c = 1.5, Z = 6
 
 @pytest.mark.parametrize("path", ["solve", "kernel"])
 def test_speeds_and_fluctuations_for_rho_4_and_bulk_9(path, rng):
+    """Exact eigenstructure of A = [[0, K], [1/ρ, 0]] (LeVeque 2002 §2.7): s = ∓√(K/ρ), the
+    waves are eigenvectors and A⁻ΔQ + A⁺ΔQ = A ΔQ. Tolerances: round-off of a few operations
+    on O(1) numbers (normal deviates): 1e-14 relative on a single sqrt and division, 1e-13 on
+    sums of products, atol 1e-14 for components that cancel to near zero."""
     solver = riemann_solvers.get("acoustics")(rho=RHO, bulk=BULK)
     q_l, q_r = rng.normal(size=(2, 6)), rng.normal(size=(2, 6))
     aux = np.zeros((solver.num_aux, 6))

@@ -63,7 +63,8 @@ def flux(q):
 def test_star_state_matches_toro_table_4_3(left, right, published):
     star = star_state(*states(left, right), GAMMA)
     got = (star.pressure, star.velocity, star.density_left, star.density_right)
-    # the table gives 5-6 significant digits: half a unit of the last one
+    # published values (Toro 2009, Table 4.3) with 5-6 significant digits: half a unit
+    # of the last one
     for value, table in zip(got, published, strict=True):
         assert value == pytest.approx(table, rel=1e-4, abs=6e-6)
 
@@ -78,7 +79,9 @@ def test_exact_solution_conserves_mass_momentum_energy(left, right, _):
     q0, q1 = (euler_riemann(x, time, left_state, right_state, GAMMA) for time in (0.0, t))
     change = np.trapezoid(q1 - q0, x, axis=1)
     expected = t * (flux(q0[:, :1]) - flux(q0[:, -1:]))[:, 0]
-    scale = np.abs(q0).max() * 1e-4  # trapezoid rule across the jumps: O(jump × Δx)
+    # bound: the trapezoid rule errs by at most |jump| Δx/2 at each of the <= 4 jumps
+    # (Δx = 5e-6, |jump| <= max|q|): 1e-5 max|q|; 1e-4 leaves a factor 10 for the fans
+    scale = np.abs(q0).max() * 1e-4
     np.testing.assert_allclose(change, expected, atol=scale)
 
 

@@ -131,7 +131,11 @@ def test_pouliquen_trbdf2_stages_are_solved_to_round_off():
     """The compiled TR-BDF2 step equals the same two stage equations solved by Brent's
     method, to 1e-12 relative, for thin and thick, slow and fast cells, including
     those where the regularised sign makes ∂ψ/∂m ~ 1/u_r large (plain Newton cycles
-    there; the generic block-Newton then stops the run, see the next test)."""
+    there; the generic block-Newton then stops the run, see the next test).
+
+    Tolerance: round-off of two solutions of the same stage equations (Brent to 1e-15
+    relative; the compiled Newton to its convergence test), 1e-12 relative leaving ~1e3 ε
+    for the conditioning 1/(1 - γΔt ∂ψ/∂m) where ∂ψ/∂m is large; atol 1e-16 for m ≈ 0."""
     src = PouliquenFriction(g=G, slope=22.0)
     rng = np.random.default_rng(1)
     h = rng.uniform(0.002, 0.2, 50)

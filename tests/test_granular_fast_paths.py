@@ -103,6 +103,8 @@ def test_rain_paths_agree(momentum, t, rng):
     q, aux = random_state(rng)
     fast, reference = both_paths(rain, q, aux, t, 3e-3)
     assert_same(fast, reference)
+    # exact property, no tolerance: the budget starts at 0.25 (both_paths) and a step
+    # before the rain time t_r adds a positive volume
     assert fast[3]["added"] > 0.25 or t >= rain.rain_time
 
 

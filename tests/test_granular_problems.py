@@ -125,7 +125,8 @@ def test_wedge_time_in_monitor_matches_the_source_event():
         m for src, m in zip(sim.sources, sim.memory, strict=True) if isinstance(src, Sedimentation)
     ]
     assert memory["wedge_time"] == result.summary["wedge_time_s"]
-    # MODEL.md §3.4: triggered when h at the wall first reaches h_c; b(0) = W_s(x_0) then
+    # MODEL.md §3.4: triggered when h at the wall first reaches h_c; b(0) = W_s(x_0) then.
+    # An exact property, no tolerance: by then the front has passed the lock's edge x0 = 0.09 m
     assert memory["wedge_front"] > 0.09
 
 

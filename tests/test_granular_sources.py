@@ -52,7 +52,9 @@ def _accel(mu, slope=SLOPE):
 
 
 def test_friction_decelerates_stops_at_exact_time_and_stays_at_rest():
-    """du/dt = g(sinθ − μ cosθ) until t_stop = u0 / (g(μ cosθ − sinθ)), then u ≡ 0 (μ > tanθ)."""
+    """du/dt = g(sinθ − μ cosθ) until t_stop = u0 / (g(μ cosθ − sinθ)), then u ≡ 0 (μ > tanθ).
+
+    Exact solution; tolerance 1e-13 U0: round-off of <= 38 exact steps, a few ε each."""
     src = CoulombFriction(g=G, slope=SLOPE, mu=MU_STOPS)
     ctx = context(np.full(4, 0.3), np.full(4, 0.3 * U0))
     t_stop = -U0 / _accel(MU_STOPS)
@@ -143,7 +145,10 @@ def test_friction_in_a_whole_run(integrator):
 @pytest.mark.parametrize("momentum", [True, False])
 def test_rain_volume_is_exact_and_stops_at_rain_time(momentum):
     """Rained volume = (h0 − h_i) x0 to 1e-12 on a grid where x0 is not a multiple of Δx;
-    nothing rains after t_r = sqrt(2 (h0 − h_i)/g) (MODEL.md §3.2)."""
+    nothing rains after t_r = sqrt(2 (h0 − h_i)/g) (MODEL.md §3.2).
+
+    Exact volume; tolerances: round-off of summing 40 cells over some 50 steps (1e-12
+    relative), and of u = hu/h with both scaled by one factor (1e-13)."""
     dx, x0, depth = 0.007, 0.09, 0.621
     src = RainingColumn(lock_width=x0, rain_depth=depth, g=G, momentum=momentum)
     ctx = context(np.full(40, 0.01), np.full(40, 0.005), dx=dx)
@@ -169,7 +174,9 @@ def test_rain_volume_is_exact_and_stops_at_rain_time(momentum):
 
 
 def test_lock_weights_cover_exactly_x0():
-    """Σ w_i Δx = x0 for any grid (the partial cell is weighted by its covered fraction)."""
+    """Σ w_i Δx = x0 for any grid (the partial cell is weighted by its covered fraction).
+
+    Exact; tolerance: round-off of a sum of <= 16 weights times Δx (1e-13 relative)."""
     for n in (7, 50, 333):
         grid = clawlike.Grid(0.0, 2.0, n)
         lo, hi, w = lock_weights(grid.centers, grid.dx, 0.0, 0.09)
@@ -194,6 +201,8 @@ def test_sedimentation_moves_ls_dt_where_thick_and_keeps_h_nonnegative():
 
 
 def test_sedimentation_momentum_off_keeps_hu():
+    """Exact: h = 0.1 − rate Δt = 0.1 − 0.2 · 1e-2 = 0.098 (a constant settling rate), hu
+    untouched; tolerance: round-off of one product and difference (1e-14 relative)."""
     ctx = context([0.1], hu=[0.07])
     Sedimentation(rate=0.2, rate_fall=0.2, momentum=False).step_exact(ctx, 0.0, 1e-2)
     assert ctx.q[1, 0] == 0.07 and ctx.q[0, 0] == pytest.approx(0.098, rel=1e-14)
@@ -252,7 +261,10 @@ def test_straight_wedge_matches_formula_and_triggers_once(momentum):
 
 
 def test_curved_wedge_matches_formula_and_is_limited_by_what_cells_hold():
-    """Curved wedge to the flow front x_wf = x_f(t_w) (MODEL.md §3.4, §5); moved = min(W_s, h)."""
+    """Curved wedge to the flow front x_wf = x_f(t_w) (MODEL.md §3.4, §5); moved = min(W_s, h).
+
+    Exact formula evaluated here; tolerances: round-off of the same formula in another
+    order of operations (tan, products: 1e-13 relative, 1e-15 absolute at the wedge's end)."""
     src = WedgeRemoval(lock_width=X0, angle=THETA_W, shape="curved", curvature=0.25)
     ctx = _column(wall_height=H_C)
     ctx.q[0, 150:250] = 0.005  # thinner than the wedge there
@@ -290,6 +302,7 @@ def test_sedimentation_with_wedge_waits_for_the_wedge():
 
 
 def test_positivity_clip_counts_what_it_adds():
+    """Exact: the clip adds (2e-7 + 1e-7) · Δx = 1.5e-7 m²; round-off of a sum (1e-12)."""
     ctx = context([0.1, -2e-7, -1e-7, 0.0], hu=[0.0, 1e-8, 0.0, 0.0], dx=0.5)
     PositivityClip().step_exact(ctx, 0.0, 1.0)
     assert ctx.q[0].tolist() == [0.1, 0.0, 0.0, 0.0] and ctx.q[1, 1] == 0.0

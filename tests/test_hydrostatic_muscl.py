@@ -72,7 +72,8 @@ def test_muscl_edges_fall_back_to_the_velocity_where_momentum_would_leave_its_ra
     Depths 2, 1, 0 and momenta 0.2, 1, 3 (a dry cell's stray momentum: u = 0): u = 0.1, 1, 0, range
     [0, 1] widened by its width to [−1, 2]; σ_h = −1 (h^± = 1.5, 0.5), σ_hu = minmod(0.8, 2)
     = 0.8 would give u^+ = 1.4/0.5 = 2.8, outside: h^± (u ± ½ σ_u) with σ_u = minmod(0.9, −1)
-    = 0 gives 1.5, 0.5. A dry cell between wet ones has dry edges with zero momentum."""
+    = 0 gives 1.5, 0.5. A dry cell between wet ones has dry edges with zero momentum.
+    Exact values by hand; abs 1e-15 is the round-off of 1 + ½ · 0.5."""
     _, q_right, _, _ = _edges([1.0, 1.0, 0.2], [0.5, 1.0, 3.0], [0.0, 0.0, 0.0])
     assert q_right[1, 1] == pytest.approx(1.25, abs=1e-15)
     q_left, q_right, _, _ = _edges([2.0, 1.0, 0.0], [0.2, 1.0, 3.0], [0.0, 0.0, 0.0])

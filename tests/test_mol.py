@@ -108,6 +108,7 @@ def test_edge_values_converge_at_fifth_order_on_smooth_data():
 
 def test_weno5_order_on_the_advected_sine():
     orders = observed_orders("advection", (40, 80, 160), **WENO_AT_CFL_ONE)
+    # order 5 (Jiang & Shu 1996) in the band >= 4.5 of issue #14 (module docstring)
     assert min(orders) >= 4.5, orders
 
 
@@ -115,6 +116,7 @@ def test_weno5_order_on_the_acoustics_wave_packet():
     # packet of half-width 0.25 m and wavelength 1 m: 10 cells per half-width at 80 cells
     orders = observed_orders("acoustics-packet", (80, 160, 320), **WENO_AT_CFL_ONE,
                              t_final=1.0, width=0.25, wavelength=1.0)
+    # order 5 (Jiang & Shu 1996) in the band >= 4.5 of issue #14 (module docstring)
     assert min(orders) >= 4.5, orders
 
 
@@ -126,7 +128,8 @@ def test_sharpclaw_default_cfl_shows_the_time_error():
 
 
 def test_ssp_rk3_is_third_order_in_time():
-    # at a fixed Courant number the time error (order 3) dominates WENO5's space error
+    # at a fixed Courant number the time error (order 3, Shu & Osher 1988) dominates
+    # WENO5's space error; the band 3 ± 0.3 (+0.5 above: the space error, order 5, adds)
     orders = observed_orders("advection", (80, 160), scheme="weno5",
                              time_integrator="ssp-rk3", cfl=0.9, frames=1)
     assert 2.7 < orders[0] < 3.5, orders
@@ -159,6 +162,7 @@ def test_every_registered_solver_runs_with_weno5(name):
 def test_weno5_conserves_on_periodic_domains(problem):
     result = clawlike.run(problem, nx=64, scheme="weno5", frames=2)
     start, end = result.frames_q[0].sum(axis=1), result.q.sum(axis=1)
+    # conservation law (flux-difference update, module docstring): summation round-off
     np.testing.assert_allclose(end, start, rtol=1e-13, atol=1e-12)
 
 
@@ -235,7 +239,7 @@ def test_positivity_limiter_scales_only_what_is_negative():
     assert limit_positivity(qbc, left, right, 0, 0, 3, -1.0, 0.0) == 1
     # cell 1: h⁻ = -0.2 is the minimum (ξ = (0.1 - (-0.2 + 0.4)/12)/(5/6) > 0), so
     # θ = 0.1 / (0.1 + 0.2) = 1/3 and every component moves towards its mean by 2/3
-    theta = 0.1 / 0.3
+    theta = 0.1 / 0.3  # the exact θ of Zhang & Shu (2010); tolerances: round-off (1e-15)
     np.testing.assert_allclose(left[:, 1], qbc[:, 1] + theta * (before[0][:, 1] - qbc[:, 1]),
                                atol=1e-15)
     np.testing.assert_allclose(right[:, 1], qbc[:, 1] + theta * (before[1][:, 1] - qbc[:, 1]),

@@ -259,6 +259,8 @@ def test_plot_has_a_velocity_panel_for_shallow_water(figure_files):
     fig = standard_figure(figure_files["dam-break"])
     velocity = [ax for ax in fig.axes if ax.get_ylabel() == "u [m s-1]"]
     assert len(velocity) == len(panel_titles(fig)) == 4  # 4 of the frames 0, 0.5, ..., 2 s
+    # a property, not a tolerance: a dam break's middle state moves (Stoker's exact
+    # u_m > 0.5 m/s: for the default depths 3 m / 1 m, u_m = 2.33 m/s), so a panel shows it
     assert any(np.nanmax(li.get_ydata()) > 0.5 for ax in velocity for li in ax.get_lines())
 
 

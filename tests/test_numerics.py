@@ -160,7 +160,10 @@ def test_dry_dam_break_l1_decreases(solver):
 @pytest.mark.validation
 @pytest.mark.parametrize("solver", ["fwave", "hydrostatic-hll"])
 def test_lake_at_rest_for_1000_steps(solver):
-    """u = 0, h + b = const stays at rest: |u| <= 1e-12 after 1000 steps."""
+    """u = 0, h + b = const stays at rest: |u| <= 1e-12 after 1000 steps.
+
+    Exact steady state (well balanced); bound: round-off of h + b per step (~1e-16 on
+    O(1) depths) accumulated over 1000 steps, ~1e-13, below the 1e-12 asserted."""
     sim = clawlike.simulation("lake-at-rest", solver=solver, nx=100, dt_initial=1e-3,
                               dt_max=1e-3, t_final=1.0, frames=1)
     result = sim.run()
@@ -172,6 +175,8 @@ def test_lake_at_rest_for_1000_steps(solver):
 
 @pytest.mark.validation
 def test_lake_at_rest_with_dry_island_hydrostatic():
+    """Exact steady state (a lake at rest around a dry island, Audusse et al. 2004's
+    reconstruction keeps it): |hu| <= 1e-12, the round-off bound of 500 steps."""
     sim = clawlike.simulation("lake-at-rest", dry_island=True, nx=100, dt_initial=1e-3,
                               dt_max=1e-3, t_final=0.5, frames=1)
     result = sim.run()

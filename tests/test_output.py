@@ -162,7 +162,8 @@ def test_existing_target_is_kept_without_overwrite(outputs, tmp_path, capsys):
 def test_summary_is_stored(outputs):
     ds = open_run(outputs["sedimenting-collapse"])
     summary = ds.claw.summary
-    # the material spreads beyond the column's edge x0 = 0.09 m (MODEL.md §5)
+    # an exact property, no tolerance: the material spreads beyond the column's edge
+    # x0 = 0.09 m (MODEL.md §5)
     assert summary["cells"] == ds.sizes["x"] and summary["runout_m"] > 0.09
     assert ds.attrs["summary_runout_m"] == summary["runout_m"]
     info = json.loads(describe_file(outputs["sedimenting-collapse"], as_json=True))

@@ -189,6 +189,8 @@ def _interrupt_after(monkeypatch, frames: int):
 @pytest.mark.parametrize("frames", [1, 4, 7, 8])
 def test_resume_granular_after_any_frame(tmp_path, monkeypatch, frames):
     reference = clawlike.run("sedimenting-collapse", **GRANULAR)
+    # a property of the case, not a tolerance: the run ends before its last output time
+    # 0.8 s (the collapse comes to rest), so the resumed run must reproduce that stop too
     assert reference.times.size == 8 and reference.t < 0.8
     target = tmp_path / "g.nc"
     with monkeypatch.context() as patch:

@@ -81,17 +81,20 @@ def test_strang_is_second_order():
 
 @pytest.mark.validation
 def test_godunov_is_first_order_in_time():
+    # theoretical order 1 (LeVeque 2002 §17.3), band 0.8-1.3 (module docstring; 1.004 observed)
     assert 0.8 <= order("godunov") <= 1.3
 
 
 @pytest.mark.validation
 @pytest.mark.parametrize("integrator", ["rk2", "trbdf2"])
 def test_second_order_integrators_with_strang(integrator):
+    # theoretical order 2 (LeVeque 2002 §17.4), band >= 1.9 (module docstring; 2.02 observed)
     assert order("strang", integrator) >= 1.9
 
 
 @pytest.mark.validation
 def test_euler_integrator_converges():
+    # theoretical order 1 (Godunov splitting, forward Euler); band >= 0.8 (module docstring)
     assert order("godunov", "euler") >= 0.8
 
 

@@ -42,7 +42,7 @@ def test_a_run_that_never_settles_ends_at_t_final_says_so_and_keeps_its_history(
     assert "not steady" in captured.err and len(captured.err.strip().splitlines()) == 1
     result = clawlike.run("hydraulic-jump", nx=50, t_final=5.0, steady_tolerance=1e-12)
     assert not result.summary["steady_reached"] and np.isnan(result.summary["steady_time_s"])
-    assert result.t >= 5.0
+    assert result.t >= 5.0  # exact: the run goes on to t_final = 5 s (no steady stop)
     history = result.extra["steady_history"]
     assert history["t"].size == result.summary["steps"] and np.all(history["residual"] > 0)
 
@@ -60,6 +60,9 @@ def test_landing_on_output_times_does_not_disturb_a_converged_state():
                                   steady_tolerance=tolerance)
         sim.q[...] = converged.q
         drift[tolerance] = np.abs(sim.run().q - converged.q).max()
+    # measured at d330f6b: 1.6e-9 with full steps (a residual < 1e-10 m/s over 7.3 s moves q
+    # by ~1e-9) and 2.5e-3 with cut steps (the second-order equilibrium's O(1 - Δt|s|/Δx)
+    # dependence on Δt); the thresholds separate them by ~60x above and ~25x below
     assert drift[1e-14] < 1e-7 < 1e-4 < drift[0.0]
 
 
@@ -83,8 +86,10 @@ def test_monitors_receive_the_step_length():
     sim = clawlike.simulation(LoggedDamBreak(), nx=100, t_final=1.0, frames=3)
     sim.run()
     times, lengths = np.array(sim.monitor.steps).T
-    assert lengths.sum() == pytest.approx(1.0, rel=1e-12)  # the steps tile [0, t_final]
-    np.testing.assert_allclose(np.diff(times), lengths[1:], rtol=1e-9)
+    # the steps tile [0, t_final]: round-off of <= 1000 additions of ½ ulp(1) each, 1e-13
+    assert lengths.sum() == pytest.approx(1.0, rel=1e-12)
+    # t_n+1 = fl(t_n + Δt_n): |fl(t_n+1 - t_n) - Δt_n| <= ulp(1) = 2.2e-16 for t <= 1
+    np.testing.assert_allclose(np.diff(times), lengths[1:], rtol=0, atol=2.3e-16)
 
 
 def test_step_chooses_the_initial_step_from_the_wave_speeds():

@@ -39,8 +39,12 @@ def test_interface_reflects_and_transmits_with_the_exact_coefficients(kernel):
     incident = result.frames_q[0][PRESSURE].sum()
     measured_r = result.q[PRESSURE][left].sum() / incident
     measured_t = result.q[PRESSURE][~left].sum() / incident / (c_r / c_l)
-    assert abs(measured_r - reflection) <= 1e-3
-    assert abs(measured_t - transmission) <= 1e-3
+    # the measured pulse integrals converge to R and T: errors 2.0e-4, 3.6e-5, 5.1e-6 (R)
+    # and 1.3e-4, 2.4e-5, 3.4e-6 (T) at 175, 350, 700 cells (d330f6b, compiled kernel),
+    # order ~2.5, the leakage of the second-order scheme's smeared pulses across x = 0;
+    # 1e-4 at 350 cells bounds it (factor 2.8) and catches a coefficient off by 1e-4
+    assert abs(measured_r - reflection) <= 1e-4
+    assert abs(measured_t - transmission) <= 1e-4
 
 
 @pytest.mark.validation
@@ -110,7 +114,11 @@ def observed_order(kernel: str = "compiled", **values) -> float:
 @pytest.mark.parametrize("kernel", ["compiled", "numpy"])
 def test_stretched_grid_converges_at_the_uniform_order(kernel):
     """Issue 14: order ≥ 1.9 with the classic second-order scheme on the stretched grid
-    (cell widths vary by a factor 3), as on the uniform one (stretch 0)."""
+    (cell widths vary by a factor 3), as on the uniform one (stretch 0).
+
+    Band: the theoretical order 2 of the classic scheme on a smooth solution (LeVeque 2002
+    §6.16 for the capacity form), observed within 0.1 below it, and the two orders within
+    0.2 of each other (the stretching may change the error's constant, not its order)."""
     stretched, uniform = observed_order(kernel), observed_order(kernel, stretch=0.0)
     assert stretched >= 1.9 and uniform >= 1.9
     assert abs(stretched - uniform) < 0.2

@@ -74,6 +74,7 @@ def test_ghost_cells_are_never_changed():
     F̃_5 = 0.5·0.2 = 0.1 goes into cell 5 only (−0.01 + 0.025 = 0.015)."""
     q, waves, speeds = arrays([-0.01, 1.0, 1.0, -0.01], [0, 0.4, 0, 0, 0, 0.2, 0])
     assert withdraw(q, waves, speeds, fwave=False) == 4
+    # hand formula (docstring); atol 1e-15 is the round-off of one product and one sum
     np.testing.assert_allclose(q[0, 2:6], [-0.06, 1.0, 1.0, 0.015], rtol=0, atol=1e-15)
     assert np.all(q[0, :2] == GHOST_VALUE) and np.all(q[0, -2:] == GHOST_VALUE)
 

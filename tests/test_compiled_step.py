@@ -68,7 +68,7 @@ def test_flagship_is_bitwise_the_python_path_and_keeps_its_numbers():
 
 
 @pytest.mark.parametrize("problem, values", [
-    ("dam-break", {}),                                       # roe, second order, no window
+    ("dam-break", {"nx": 100}),  # roe, second order, no window (100 cells: 1/16 of the work)
     ("dam-break", {"h_right": 0.0, "solver": "hydrostatic-hll", "nx": 200}),  # dry: window
     ("mangeney", {"dx": 2.0, "t_final": 2.0}),               # Coulomb friction on a slope
     ("sedimenting-collapse", {"dx": 4e-3, "length": 0.5}),   # flow leaves the channel

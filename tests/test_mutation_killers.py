@@ -137,13 +137,15 @@ def test_update_compiled_reports_a_non_finite_cell(num_eqn, second_order, bad):
     (and the same in _update_two_by_two, the 2×2 path): with &= the flag never turns on.
     """
     m, num_waves = 12, num_eqn
-    waves = np.zeros((num_eqn, num_waves, m - 1))
-    speeds = np.ones((num_waves, m - 1))
-    amdq, apdq = np.zeros((num_eqn, m - 1)), np.zeros((num_eqn, m - 1))
-    q = np.ones((num_eqn, m))
-    assert update_compiled(q, waves, speeds, amdq, apdq, 0.1, second_order, 4, False)
+    # Fortran order and every argument given: the time loop's signature, compiled once
+    # (an omitted `positive` or C-ordered arrays would compile another specialisation)
+    waves = np.zeros((num_eqn, num_waves, m - 1), order="F")
+    speeds = np.ones((num_waves, m - 1), order="F")
+    amdq, apdq = np.zeros((num_eqn, m - 1), order="F"), np.zeros((num_eqn, m - 1), order="F")
+    q = np.ones((num_eqn, m), order="F")
+    assert update_compiled(q, waves, speeds, amdq, apdq, 0.1, second_order, 4, False, -1)
     q[num_eqn - 1, 6] = bad
-    assert not update_compiled(q, waves, speeds, amdq, apdq, 0.1, second_order, 4, False)
+    assert not update_compiled(q, waves, speeds, amdq, apdq, 0.1, second_order, 4, False, -1)
 
 
 # --- George's middle-state estimates (augmented.py middle_state_speeds) ---------------------
@@ -300,18 +302,18 @@ def test_bed_source_time_term_is_half_dt_squared_psi_q_of_the_steps_own_depth_ch
     q, aux, amdq, apdq, dtdx, params, dx = _wave_over_a_bump(40)
     g = params[0]
     dt = dtdx * dx
-    stepped = q.copy()
+    stepped = q.copy(order="F")
     num_waves = 2
-    waves = np.zeros((2, num_waves, q.shape[1] - 1))
-    speeds = np.zeros((num_waves, q.shape[1] - 1))
-    assert update_compiled(stepped, waves, speeds, amdq, apdq, dtdx, False, 0, True)
+    waves = np.zeros((2, num_waves, q.shape[1] - 1), order="F")
+    speeds = np.zeros((num_waves, q.shape[1] - 1), order="F")
+    assert update_compiled(stepped, waves, speeds, amdq, apdq, dtdx, False, 0, True, -1)
     h_t = (stepped[0] - q[0]) / dt
     b = aux[0]
     b_x = np.zeros_like(b)
     b_x[1:-1] = (b[2:] - b[:-2]) / (2.0 * dx)
     want = 0.5 * dt * dt * (-g * b_x * h_t)
     want[:2] = want[-2:] = 0.0  # only the updated cells 2 .. m-3 (NUM_GHOST = 2)
-    out = q.copy()
+    out = q.copy(order="F")
     bed_source_time_term(out, aux, amdq, apdq, dtdx, params)
     np.testing.assert_array_equal(out[0], q[0])
     got = out[1] - q[1]

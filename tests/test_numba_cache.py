@@ -52,6 +52,9 @@ def report(process):
     return json.loads(out.strip().splitlines()[-1])
 
 
+# slow (CI runs it with -m slow): three processes compile the kernels of a run from an empty
+# cache, 60 s on the loaded 2-core machine, a fifth of the default suite's time
+@pytest.mark.slow
 def test_two_writers_at_once_then_a_reader_loads_everything(tmp_path):
     cache = tmp_path / "numba-cache"
     writers = [child(cache, "wait") for _ in range(2)]

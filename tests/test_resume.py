@@ -25,12 +25,16 @@ from clawlike.io import RunInterrupted, open_run, partial_path, run_to_file, run
 #: fast the compiled path becomes.
 SLOW_RUN = ["run", "dam-break", "--nx", "5000", "--set", "frames=40", "--set", "kernel=numpy",
             "--quiet"]
+#: The runs held at a chosen frame need no time to land in: a tenth of the cells, so that
+#: their resumed rest takes a fraction of a second (the same NumPy kernels, no compile).
+HELD_RUN = ["run", "dam-break", "--nx", "500", "--set", "frames=40", "--set", "kernel=numpy",
+            "--quiet"]
 #: Every stored field of the dam break.
 FIELDS = ("time", "h", "hu", "b", "u", "surface", "mass")
 
 
-def _command(target, *extra):
-    return [sys.executable, "-m", "clawlike.cli", *SLOW_RUN, "-o", str(target), *extra]
+def _command(target, *extra, run=SLOW_RUN):
+    return [sys.executable, "-m", "clawlike.cli", *run, "-o", str(target), *extra]
 
 
 #: The CLI with a writer that reports every completed frame on stdout (after both of its
@@ -75,7 +79,7 @@ sys.exit(main(argv))
 
 def _start_held(target, *extra, hold_after=1, hold_in="step"):
     """Start the run in a child that reports its frames and stops at the named point."""
-    argv = [sys.executable, "-c", REPORTING_CLI, *SLOW_RUN, "-o", str(target), *extra,
+    argv = [sys.executable, "-c", REPORTING_CLI, *HELD_RUN, "-o", str(target), *extra,
             str(hold_after), hold_in]
     return subprocess.Popen(argv, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
@@ -89,10 +93,19 @@ def _wait_until_held(process):
     raise AssertionError(f"the run ended without holding: {process.stderr.read()}")
 
 
+# The references are written in this process by the same CLI entry point (main) that the
+# children run: the frames are the same, without the start-up of another interpreter.
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory):
     path = tmp_path_factory.mktemp("reference") / "reference.nc"
-    subprocess.run(_command(path), check=True, timeout=120)
+    assert main([*SLOW_RUN, "-o", str(path)]) == 0
+    return open_run(path)
+
+
+@pytest.fixture(scope="module")
+def held_reference(tmp_path_factory):
+    path = tmp_path_factory.mktemp("held-reference") / "reference.nc"
+    assert main([*HELD_RUN, "-o", str(path)]) == 0
     return open_run(path)
 
 
@@ -107,7 +120,9 @@ def _assert_openable_or_absent(path):
         open_run(path)  # raises if the file under the target's name were damaged
 
 
-@pytest.mark.parametrize("seed", [1, 2, 3])
+# seeds 2 and 3 are slow (CI runs them with -m slow): ~15 s each on the loaded machine
+@pytest.mark.parametrize("seed", [1, pytest.param(2, marks=pytest.mark.slow),
+                                  pytest.param(3, marks=pytest.mark.slow)])
 def test_sigkill_at_random_moments_then_resume(tmp_path, reference, seed):
     """Kills at seeded random moments (before, during or after the run, wherever they land):
     what is asserted holds for every moment, the file under the target's name is absent or
@@ -144,7 +159,7 @@ def test_sigkill_never_destroys_an_existing_target(tmp_path):
 @pytest.mark.parametrize(("signum", "hold_in"), [(signal.SIGTERM, "step"),
                                                   (signal.SIGINT, "step"),
                                                   (signal.SIGTERM, "write")])
-def test_sigterm_and_sigint_end_cleanly(tmp_path, reference, signum, hold_in):
+def test_sigterm_and_sigint_end_cleanly(tmp_path, capsys, held_reference, signum, hold_in):
     """The signal lands with frames 0 and 1 on disk: between two steps, or while frame 1 is
     written (then it waits for the frame to be complete). Exactly those two frames are kept."""
     target = tmp_path / "run.nc"
@@ -158,13 +173,14 @@ def test_sigterm_and_sigint_end_cleanly(tmp_path, reference, signum, hold_in):
     assert not target.exists() and partial.exists()
     ds = open_run(partial)  # the frames so far, readable
     assert ds.sizes["time"] == 2
-    again = subprocess.run(_command(target), capture_output=True, text=True, timeout=60)
-    assert again.returncode == 2 and "--resume" in again.stderr  # never silently restarted
+    # never silently restarted (the CLI's main in this process: the same refusal)
+    assert main([*HELD_RUN, "-o", str(target)]) == 2
+    assert "--resume" in capsys.readouterr().err
     finished = subprocess.run(
-        _command(target, "--resume"), capture_output=True, text=True, timeout=120
-    )
+        _command(target, "--resume", run=HELD_RUN), capture_output=True, text=True,
+        timeout=120)
     assert finished.returncode == 0, finished.stderr
-    _assert_same_frames(open_run(target), reference)
+    _assert_same_frames(open_run(target), held_reference)
 
 
 # -- in-process interruptions at chosen frames (fast; the granular monitor can stop a run) ----

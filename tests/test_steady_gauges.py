@@ -199,7 +199,10 @@ class OpenBump(Bump):
 
 @pytest.mark.validation
 @pytest.mark.parametrize("problem", [Bump, OpenBump])
-@pytest.mark.parametrize("flow", ["subcritical", "transcritical"])
+# the transcritical flows run two grids to their steady state (7-9 s each on the loaded
+# machine): slow, CI runs them with -m slow
+@pytest.mark.parametrize("flow", ["subcritical",
+                                  pytest.param("transcritical", marks=pytest.mark.slow)])
 def test_steady_tolerance_stops_the_bump_flows_at_their_bernoulli_solution(problem, flow):
     """SWASHES §3.1.1-3.1.2 (problems/bump.py, its Bernoulli solution): the run stops at
     max|ΔQ|/Δt < 1e-6 long before t_final, with q uniform and h on the Bernoulli branch —

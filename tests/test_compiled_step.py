@@ -67,13 +67,21 @@ def test_flagship_is_bitwise_the_python_path_and_keeps_its_numbers():
     assert abs(summary["mass_error_rel"]) < 1e-14  # the budget closes to round-off
 
 
+# Each case compiles a step driver of its own: 30 s a case from an empty cache on the loaded
+# 2-core machine (CI's cache is always empty), so four of them are slow (CI runs them with
+# -m slow); the flagship test above and the first and fourth cases stay in the default run.
+SLOW = pytest.mark.slow
+
+
 @pytest.mark.parametrize("problem, values", [
     ("dam-break", {"nx": 100}),  # roe, second order, no window (100 cells: 1/16 of the work)
-    ("dam-break", {"h_right": 0.0, "solver": "hydrostatic-hll", "nx": 200}),  # dry: window
-    ("mangeney", {"dx": 2.0, "t_final": 2.0}),               # Coulomb friction on a slope
+    pytest.param("dam-break", {"h_right": 0.0, "solver": "hydrostatic-hll", "nx": 200},
+                 marks=SLOW),                                 # dry: window
+    pytest.param("mangeney", {"dx": 2.0, "t_final": 2.0}, marks=SLOW),  # Coulomb friction
     ("sedimenting-collapse", {"dx": 4e-3, "length": 0.5}),   # flow leaves the channel
-    ("sedimenting-collapse", {"dx": 4e-3, "order": 2, "wedge": "straight"}),  # + the clip
-    ("larrieu-collapse", {"dx": 4e-3}),                      # rain and friction only
+    pytest.param("sedimenting-collapse", {"dx": 4e-3, "order": 2, "wedge": "straight"},
+                 marks=SLOW),                                 # + the clip
+    pytest.param("larrieu-collapse", {"dx": 4e-3}, marks=SLOW),  # rain and friction only
 ])
 def test_other_problems_are_bitwise_the_python_path(problem, values):
     python_sim, python_run, driver_sim, driver_run = both_paths(problem, **values)

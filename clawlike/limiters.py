@@ -56,12 +56,20 @@ def phi_of_projection(dot: float, wnorm2: float, limiter: int) -> float:
 
     The one limiter of every update path (compiled and NumPy). Van Leer is
     evaluated as (dot + |dot|)/(wnorm2 + |dot|), the same φ with one division.
+    Every limiter's value is computed (each as :func:`phi_scalar` does) and the
+    chosen one selected, without branches, so that the loops calling it can run on
+    vector registers (the update of :mod:`clawlike.wavestep`).
     """
-    if wnorm2 == 0.0:
-        return 0.0
-    if limiter == 3:
-        return (dot + abs(dot)) / (wnorm2 + abs(dot))
-    return phi_scalar(dot / wnorm2, limiter)
+    theta = dot / wnorm2
+    minmod = max(0.0, min(1.0, theta))
+    superbee = max(0.0, min(1.0, 2.0 * theta), min(2.0, theta))
+    vanleer = (dot + abs(dot)) / (wnorm2 + abs(dot))
+    mc = max(0.0, min((1.0 + theta) / 2.0, 2.0, 2.0 * theta))
+    phi = vanleer if limiter == 3 else mc
+    phi = superbee if limiter == 2 else phi
+    phi = minmod if limiter == 1 else phi
+    phi = 1.0 if limiter == 0 else phi
+    return 0.0 if wnorm2 == 0.0 else phi
 
 
 @njit(cache=True, error_model="numpy")

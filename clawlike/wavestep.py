@@ -201,14 +201,24 @@ def withdraw_corrections(q, waves, speeds, dtdx, limiter, fwave, positive):
 
 
 @njit(cache=True, error_model="numpy")
-def _limited_factor(w_h, w_hu, up_h, up_hu, s, dtdx, limiter, fwave):
-    """½ φ(θ) |s| (1 − Δt/Δx |s|) (or with sgn(s) for f-waves) for one wave of a 2-system."""
+def _limited_factor(w_h, w_hu, left_h, left_hu, right_h, right_hu, s, dtdx, limiter, fwave):
+    """½ φ(θ) |s| (1 − Δt/Δx |s|) (or with sgn(s) for f-waves) for one wave of a 2-system.
+
+    The upwind wave is the one on the left (``left_*``) when s > 0, else on the right.
+    Written without branches on the data (both neighbours loaded, the results selected)
+    so that the loop of :func:`_update_two_by_two` can be vectorised; the arithmetic of
+    each value is unchanged.
+    """
+    upwind = s > 0.0
+    up_h = left_h if upwind else right_h
+    up_hu = left_hu if upwind else right_hu
     wnorm2 = w_h * w_h + w_hu * w_hu
-    if wnorm2 == 0.0:
-        return 0.0
     phi = phi_of_projection(up_h * w_h + up_hu * w_hu, wnorm2, limiter)
-    weight = (1.0 if s > 0.0 else (-1.0 if s < 0.0 else 0.0)) if fwave else abs(s)
-    return 0.5 * phi * weight * (1.0 - dtdx * abs(s))
+    sign = 1.0 if s > 0.0 else (-1.0 if s < 0.0 else 0.0)
+    size = abs(s)
+    weight = sign if fwave else size
+    factor = 0.5 * phi * weight * (1.0 - dtdx * abs(s))
+    return 0.0 if wnorm2 == 0.0 else factor
 
 
 @njit(cache=True, error_model="numpy")
@@ -218,48 +228,75 @@ def _flat(a):
 
 
 @njit(cache=True, error_model="numpy")
+def _corrections(waves, speeds, first, last, dtdx, limiter, fwave, corr_h, corr_hu):
+    """Limited correction flux F̃ of interfaces ``first - 1 .. last - 1`` of a 2×2 window.
+
+    The waves and speeds are first copied into contiguous rows (``rows[2 p + k, j] =
+    waves[k, p, j]``, ``rows[4 + p, j] = speeds[p, j]``): the limiter's loop then reads
+    each quantity with unit stride and no branch on the data, which lets it run on
+    vector registers (the interleaved layout of the arrays kept it scalar).
+    """
+    n = waves.shape[2]
+    rows = np.empty((6, n))
+    for j in range(n):
+        rows[0, j] = waves[0, 0, j]
+        rows[1, j] = waves[1, 0, j]
+        rows[2, j] = waves[0, 1, j]
+        rows[3, j] = waves[1, 1, j]
+        rows[4, j] = speeds[0, j]
+        rows[5, j] = speeds[1, j]
+    w1h, w1hu, w2h, w2hu, s1, s2 = rows[0], rows[1], rows[2], rows[3], rows[4], rows[5]
+    for j in range(first - 1, last):
+        a_h, a_hu, b_h, b_hu = w1h[j], w1hu[j], w2h[j], w2hu[j]
+        factor_1 = _limited_factor(a_h, a_hu, w1h[j - 1], w1hu[j - 1], w1h[j + 1],
+                                   w1hu[j + 1], s1[j], dtdx, limiter, fwave)
+        factor_2 = _limited_factor(b_h, b_hu, w2h[j - 1], w2hu[j - 1], w2h[j + 1],
+                                   w2hu[j + 1], s2[j], dtdx, limiter, fwave)
+        corr_h[j] = (0.0 + factor_1 * a_h) + factor_2 * b_h
+        corr_hu[j] = (0.0 + factor_1 * a_hu) + factor_2 * b_hu
+
+
+@njit(cache=True, error_model="numpy")
+def _cell_update(qf, amdq_f, apdq_f, corr_h, corr_hu, first, last, dtdx, positive):
+    """Q_i ← Q_i − Δt/Δx (A⁺ΔQ_{i−1/2} + A⁻ΔQ_{i+1/2} + F̃_{i+1/2} − F̃_{i−1/2}) on flat
+    (Fortran-order) views, cells ``first .. last - 1``; (all finite, some q[positive] < 0)."""
+    bad = False
+    negative = False
+    for i in range(first, last):  # cell i lies between interfaces i-1 and i
+        h = qf[2 * i] - dtdx * (apdq_f[2 * i - 2] + amdq_f[2 * i] + corr_h[i] - corr_h[i - 1])
+        hu = qf[2 * i + 1] - dtdx * (apdq_f[2 * i - 1] + amdq_f[2 * i + 1] + corr_hu[i]
+                                     - corr_hu[i - 1])
+        qf[2 * i] = h
+        qf[2 * i + 1] = hu
+        pair = h + hu
+        bad |= (pair - pair) != 0.0  # NaN for NaN or inf: a cheap non-finite test
+        negative |= ((positive == 0) & (h < 0.0)) | ((positive == 1) & (hu < 0.0))
+    return not bad, negative
+
+
+@njit(cache=True, error_model="numpy")
 def _update_two_by_two(q, waves, speeds, amdq, apdq, dtdx, limiter, fwave, positive):
     """:func:`update_compiled` for two equations and two waves (shallow water), unrolled.
 
     Two passes: the limited correction flux of every interface (each limited
-    once, iterations independent), then the cell update. Returns
+    once, iterations independent: :func:`_corrections`), then the cell update
+    (:func:`_cell_update`), both on flat views (no copy for the Fortran-ordered
+    arrays of a Simulation; a copy of ``q`` is written back otherwise). Returns
     (all finite, some q[positive] < 0).
     """
     m = q.shape[1]
     first, last = NUM_GHOST, m - NUM_GHOST
-    # Flat interface-major views, w[4 j + 2 p + k] = waves[k, p, j] and
-    # sp[2 j + p] = speeds[p, j] (no copy for the Fortran-ordered arrays of a
-    # Simulation): the strides become constants and the upwind index needs no
-    # negative-index wraparound, which the 3-D indexing paid at every access.
-    w = _flat(waves)
-    sp = _flat(speeds)
-    correction = np.empty((2, m - 1))
-    for j in range(first - 1, last):
-        corr_h = 0.0
-        corr_hu = 0.0
-        for p in range(2):
-            s = sp[2 * j + p]
-            c = 4 * j + 2 * p  # this wave; its upwind twin is one interface (4) away
-            upwind = c - 4 if s > 0.0 else c + 4
-            factor = _limited_factor(w[c], w[c + 1], w[upwind], w[upwind + 1], s, dtdx,
-                                     limiter, fwave)
-            corr_h += factor * w[c]
-            corr_hu += factor * w[c + 1]
-        correction[0, j] = corr_h
-        correction[1, j] = corr_hu
-    bad = False
-    negative = False
-    for i in range(first, last):  # cell i lies between interfaces i-1 and i
-        h = q[0, i] - dtdx * (apdq[0, i - 1] + amdq[0, i] + correction[0, i]
-                              - correction[0, i - 1])
-        hu = q[1, i] - dtdx * (apdq[1, i - 1] + amdq[1, i] + correction[1, i]
-                               - correction[1, i - 1])
-        q[0, i] = h
-        q[1, i] = hu
-        pair = h + hu
-        bad |= (pair - pair) != 0.0  # NaN for NaN or inf: a cheap non-finite test
-        negative |= (positive == 0 and h < 0.0) or (positive == 1 and hu < 0.0)
-    return not bad, negative
+    corr_h = np.empty(m - 1)
+    corr_hu = np.empty(m - 1)
+    _corrections(waves, speeds, first, last, dtdx, limiter, fwave, corr_h, corr_hu)
+    qf = _flat(q)
+    result = _cell_update(qf, _flat(amdq), _flat(apdq), corr_h, corr_hu, first, last, dtdx,
+                          positive)
+    if not q.flags.f_contiguous:  # qf was a copy
+        for i in range(first, last):
+            q[0, i] = qf[2 * i]
+            q[1, i] = qf[2 * i + 1]
+    return result
 
 
 @njit(cache=True, error_model="numpy")

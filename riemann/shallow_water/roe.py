@@ -30,7 +30,7 @@ from clawlike.riemann.shallow_water.common import (
 )
 from clawlike.riemann.shallow_water.hlle import hll_point
 
-__all__ = ["ShallowWaterRoe", "roe_interface", "roe_cell"]
+__all__ = ["ShallowWaterRoe", "roe_interface", "roe_cell", "roe_averages"]
 
 #: Index of the entropy-fix switch (1.0 on, 0.0 off) in the kernels' params array.
 PARAM_ENTROPY_FIX = PARAM_EXTRA
@@ -42,27 +42,33 @@ def roe_cell(h, hu, tol):
     return cell_velocity(h, hu, tol), math.sqrt(max(h, 0.0))
 
 
+@njit(cache=True, error_model="numpy")
+def roe_averages(h_l, u_l, root_l, h_r, u_r, root_r, g, tol):
+    """(û, ĉ, ½/ĉ) of one interface: the divisions and square roots of :func:`roe_interface`."""
+    u_hat, c_hat = roe_speeds(h_l, u_l, root_l, h_r, u_r, root_r, g, tol)
+    return u_hat, c_hat, 0.5 / c_hat
+
+
 # inline="always" (Numba-IR inlining): left to LLVM, this call was not inlined and
 # the Roe kernels ran ~1.5-2x slower; _hll_interface is inlined by LLVM as it is.
 @njit(cache=True, error_model="numpy", inline="always")
-def roe_interface(h_l, hu_l, u_l, root_l, h_r, hu_r, u_r, root_r, g, tol, entropy_fix):
+def roe_interface(h_l, hu_l, u_l, h_r, hu_r, u_r, u_hat, c_hat, half_inv_c, g, tol,
+                  entropy_fix):
     """Roe waves, speeds and fluctuations at one interface (see ShallowWaterRoe Notes).
 
-    The per-cell quantities
-    u = hu/h (0 where h <= tol) and root = √max(h, 0) of each side are
-    arguments (from :func:`roe_cell`), so that :func:`_roe_kernel` computes
-    them per interface and :func:`_roe_window_kernel` once per cell, with the
-    same arithmetic. The sound speeds c = √(g max(h, 0)) are needed only by the
-    entropy fix, and only where a wave can be transonic, so they are found there.
+    The per-cell quantities u = hu/h (0 where h <= tol) of each side (from
+    :func:`roe_cell`) and the interface's û, ĉ and ½/ĉ (from :func:`roe_averages`,
+    on the cells' u and √max(h, 0)) are arguments, so that :func:`_roe_kernel`
+    computes them per interface and :func:`_roe_window_kernel` in vectorised passes,
+    with the same arithmetic. The sound speeds c = √(g max(h, 0)) are needed only by
+    the entropy fix, and only where a wave can be transonic, so they are found there.
 
     Returns (w1_h, w1_hu, w2_h, w2_hu, s1, s2, amdq_h, amdq_hu, apdq_h, apdq_hu).
     """
-    u_hat, c_hat = roe_speeds(h_l, u_l, root_l, h_r, u_r, root_r, g, tol)
     s1 = u_hat - c_hat
     s2 = u_hat + c_hat
     dh = h_r - h_l
     dhu = hu_r - hu_l
-    half_inv_c = 0.5 / c_hat
     alpha_1 = (s2 * dh - dhu) * half_inv_c
     alpha_2 = (dhu - s1 * dh) * half_inv_c
     h_m = h_l + alpha_1
@@ -124,8 +130,34 @@ def _roe_kernel(q_l, q_r, aux_l, aux_r, params, waves, speeds, amdq, apdq):
         hu_r = q_r[MOMENTUM, i]
         u_l, root_l = roe_cell(h_l, hu_l, tol)
         u_r, root_r = roe_cell(h_r, hu_r, tol)
-        out = roe_interface(h_l, hu_l, u_l, root_l, h_r, hu_r, u_r, root_r, g, tol, entropy_fix)
+        u_hat, c_hat, half_inv_c = roe_averages(h_l, u_l, root_l, h_r, u_r, root_r, g, tol)
+        out = roe_interface(h_l, hu_l, u_l, h_r, hu_r, u_r, u_hat, c_hat, half_inv_c, g, tol,
+                            entropy_fix)
         store_two_waves(out, i, waves, speeds, amdq, apdq)
+
+
+@njit(cache=True, error_model="numpy")
+def _roe_rows(q, g, tol):
+    """The window's per-cell and per-interface quantities in contiguous rows.
+
+    Rows of the returned (7, m) array: h, hu, u, √max(h, 0) of cell i
+    (:func:`roe_cell`), then û, ĉ, ½/ĉ of interface i+1/2 (:func:`roe_averages`,
+    entry m-1 unused). Copying h and hu out of the interleaved state first lets
+    the two loops with the divisions and square roots run on vector registers.
+    """
+    m = q.shape[1]
+    rows = np.empty((7, m))
+    h, hu, u, root = rows[0], rows[1], rows[2], rows[3]
+    u_hat, c_hat, half_inv_c = rows[4], rows[5], rows[6]
+    for i in range(m):
+        h[i] = q[DEPTH, i]
+        hu[i] = q[MOMENTUM, i]
+    for i in range(m):
+        u[i], root[i] = roe_cell(h[i], hu[i], tol)
+    for i in range(m - 1):
+        u_hat[i], c_hat[i], half_inv_c[i] = roe_averages(h[i], u[i], root[i], h[i + 1],
+                                                         u[i + 1], root[i + 1], g, tol)
+    return rows
 
 
 @njit(cache=True, error_model="numpy")
@@ -133,31 +165,28 @@ def _roe_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
     """:func:`_roe_kernel` on interfaces i+1/2 of a window ``q`` (cells i, i+1); returns max|s|.
 
     Both kernels call :func:`roe_interface` with the per-cell quantities
-    (u, √h) of :func:`roe_cell`, so the results are the same; here
-    they are carried from one interface to the next instead of being computed
-    twice. max|s| is NaN if a speed is NaN.
+    (u, √h) of :func:`roe_cell` and the averages of :func:`roe_averages`, so the
+    results are the same; here these are computed once per cell and per interface in
+    vectorised passes (:func:`_roe_rows`). max|s| is NaN if a speed is NaN.
 
     Quiet water: where both sides of an interface hold the same state as the
     previous such interface (a uniform region), the waves and fluctuations are
     zero and the speeds are those already computed for that state, so they are
-    reused (and so are the per-cell quantities, equal along the run). (Zero
-    waves may come out as +0.0 where the full formula gives −0.0.)
+    reused. (Zero waves may come out as +0.0 where the full formula gives −0.0.)
     """
     g, tol = gravity_and_tolerance(params)
     entropy_fix = params[PARAM_ENTROPY_FIX] != 0.0
+    rows = _roe_rows(q, g, tol)
+    h, hu, u = rows[0], rows[1], rows[2]
+    u_hat, c_hat, half_inv_c = rows[4], rows[5], rows[6]
     smax = 0.0
     nan_seen = False
     quiet_h = np.nan  # the state of the last uniform interface (NaN: none yet)
     quiet_hu = np.nan
     quiet_s1 = 0.0
     quiet_s2 = 0.0
-    h_r = q[DEPTH, 0]
-    hu_r = q[MOMENTUM, 0]
-    u_r, root_r = roe_cell(h_r, hu_r, tol)
     for i in range(q.shape[1] - 1):
-        h_l, hu_l, u_l, root_l = h_r, hu_r, u_r, root_r
-        h_r = q[DEPTH, i + 1]
-        hu_r = q[MOMENTUM, i + 1]
+        h_l, hu_l, h_r, hu_r = h[i], hu[i], h[i + 1], hu[i + 1]
         if h_r == h_l and hu_r == hu_l and h_l == quiet_h and hu_l == quiet_hu:
             for k in range(2):
                 for p in range(2):
@@ -166,9 +195,9 @@ def _roe_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
                 apdq[k, i] = 0.0
             speeds[WAVE_1, i] = quiet_s1
             speeds[WAVE_2, i] = quiet_s2
-            continue  # the right cell has the left cell's state: u_r, root_r stay valid
-        u_r, root_r = roe_cell(h_r, hu_r, tol)
-        out = roe_interface(h_l, hu_l, u_l, root_l, h_r, hu_r, u_r, root_r, g, tol, entropy_fix)
+            continue
+        out = roe_interface(h_l, hu_l, u[i], h_r, hu_r, u[i + 1], u_hat[i], c_hat[i],
+                            half_inv_c[i], g, tol, entropy_fix)
         store_two_waves(out, i, waves, speeds, amdq, apdq)
         smax, nan_seen = max_speed(smax, nan_seen, out[4], out[5])
         if h_r == h_l and hu_r == hu_l:

@@ -50,6 +50,38 @@ def _hydrostatic_hll_kernel(q_l, q_r, aux_l, aux_r, params, waves, speeds, amdq,
 
 
 @njit(cache=True, error_model="numpy")
+def _window_rows(q, aux, g, tol):
+    """Per-cell and per-interface quantities of a window, one per row, in vectorised loops.
+
+    Rows of the returned (9, m) array: h, hu, u, √max(h, 0), √(g max(h, 0)) of cell i
+    (:func:`cell_quantities`), then of interface i+1/2 (entry m-1 unused) h_l*, h_r*
+    (:func:`hydrostatic_depths`) and √h*, √(g h*) of the one side whose depth the
+    reconstruction may have changed: the left unless h_l* = h_l > 0 (:func:`roots`). The
+    state is first copied out of its interleaved layout, which keeps LLVM from
+    vectorising a loop that reads it.
+    """
+    m = q.shape[1]
+    rows = np.empty((9, m))
+    h, hu, u, root, c = rows[0], rows[1], rows[2], rows[3], rows[4]
+    bed = np.empty(m)
+    for i in range(m):
+        h[i] = q[DEPTH, i]
+        hu[i] = q[MOMENTUM, i]
+        bed[i] = aux[BED, i]
+    for i in range(m):
+        u[i], root[i], c[i] = cell_quantities(h[i], hu[i], g, tol)
+    hstar_l, hstar_r, star_root, star_c = rows[5], rows[6], rows[7], rows[8]
+    for i in range(m - 1):
+        h_l = h[i]
+        left, right = hydrostatic_depths(h_l, h[i + 1], bed[i], bed[i + 1])
+        same_l = (left == h_l) & (h_l > 0.0)
+        star_root[i], star_c[i] = roots(right if same_l else left, g)
+        hstar_l[i] = left
+        hstar_r[i] = right
+    return rows
+
+
+@njit(cache=True, error_model="numpy")
 def _hydrostatic_hll_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
     """:func:`_hydrostatic_hll_kernel` on interfaces i+1/2 of a window (cells i, i+1).
 
@@ -58,34 +90,32 @@ def _hydrostatic_hll_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
     and √(g h) (:func:`cell_quantities`) are computed once and used on both of its
     interfaces wherever the reconstruction leaves its depth unchanged
     (h* = h > 0, i.e. that side is the higher bed or the bed is flat);
-    elsewhere √h* and √(g h*) are computed from h* (:func:`roots`).
+    elsewhere √h* and √(g h*) are computed from h* (:func:`roots`). The
+    divisions and square roots outside the HLL solve run in the vectorised passes
+    of :func:`_window_rows`.
     """
     g, tol = gravity_and_tolerance(params)
+    rows = _window_rows(q, aux, g, tol)
+    h, hu, u, root, c = rows[0], rows[1], rows[2], rows[3], rows[4]
+    hstar_l, hstar_r, star_root, star_c = rows[5], rows[6], rows[7], rows[8]
     smax = 0.0
     nan_seen = False
-    h_r = q[DEPTH, 0]
-    hu_r = q[MOMENTUM, 0]
-    b_r = aux[BED, 0]
-    u_r, root_cell_r, c_cell_r = cell_quantities(h_r, hu_r, g, tol)
     for i in range(q.shape[1] - 1):
-        h_l, hu_l, b_l, u_l = h_r, hu_r, b_r, u_r
-        root_cell_l, c_cell_l = root_cell_r, c_cell_r
-        h_r = q[DEPTH, i + 1]
-        hu_r = q[MOMENTUM, i + 1]
-        b_r = aux[BED, i + 1]
-        u_r, root_cell_r, c_cell_r = cell_quantities(h_r, hu_r, g, tol)
-        hstar_l, hstar_r = hydrostatic_depths(h_l, h_r, b_l, b_r)
-        if hstar_l == h_l and h_l > 0.0:
-            root_l, c_l = root_cell_l, c_cell_l
+        h_l, h_r = h[i], h[i + 1]
+        same_l = hstar_l[i] == h_l and h_l > 0.0
+        same_r = hstar_r[i] == h_r and h_r > 0.0
+        if same_l:
+            root_l, c_l = root[i], c[i]
         else:
-            root_l, c_l = roots(hstar_l, g)
-        if hstar_r == h_r and h_r > 0.0:
-            root_r, c_r = root_cell_r, c_cell_r
-        else:
-            root_r, c_r = roots(hstar_r, g)
-        out = hll_interface(
-            h_l, hu_l, u_l, hstar_l, root_l, c_l, h_r, hu_r, u_r, hstar_r, root_r, c_r, g, tol
-        )
+            root_l, c_l = star_root[i], star_c[i]
+        if same_r:
+            root_r, c_r = root[i + 1], c[i + 1]
+        elif same_l:
+            root_r, c_r = star_root[i], star_c[i]
+        else:  # both sides reconstructed (a dry side): rare
+            root_r, c_r = roots(hstar_r[i], g)
+        out = hll_interface(h_l, hu[i], u[i], hstar_l[i], root_l, c_l, h_r, hu[i + 1],
+                            u[i + 1], hstar_r[i], root_r, c_r, g, tol)
         store_two_waves(out, i, waves, speeds, amdq, apdq)
         smax, nan_seen = max_speed(smax, nan_seen, out[4], out[5])
     return np.nan if nan_seen else smax

@@ -109,16 +109,23 @@ def _pairwise_block(row, start, n):
         for i in range(n):
             res += row[start + i]
         return res
-    r = np.empty(8)
-    for j in range(8):
-        r[j] = row[start + j]
+    # the 8 partial sums in scalars (registers), not an array allocated per block
+    r0, r1, r2, r3 = row[start], row[start + 1], row[start + 2], row[start + 3]
+    r4, r5, r6, r7 = row[start + 4], row[start + 5], row[start + 6], row[start + 7]
     i = 8
     end = n - n % 8
     while i < end:
-        for j in range(8):
-            r[j] += row[start + i + j]
+        k = start + i
+        r0 += row[k]
+        r1 += row[k + 1]
+        r2 += row[k + 2]
+        r3 += row[k + 3]
+        r4 += row[k + 4]
+        r5 += row[k + 5]
+        r6 += row[k + 6]
+        r7 += row[k + 7]
         i += 8
-    res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
     while i < n:
         res += row[start + i]
         i += 1

@@ -29,15 +29,12 @@ from clawlike.exact import dam_break_middle_state
 #: [-√(g h_l) t, 2 √(g h_l) t] = [-1, 2] and h = (2 − x/t)² / 9 in it (Ritter 1892).
 RITTER = {"h_left": 1.0, "g": 1.0, "x_dam": 0.0, "t_final": 1.0, "frames": 4}
 
-#: Defects of today's solvers (issue #9). The fwave and roe defects of the issue (no entropy
-#: fix, dry fronts, vacuum) were fixed by the riemann branch; hlle and augmented smeared the
-#: sonic point of the Ritter fan (h(0) 2.2 % and 2.8 % high at 800 cells) until they took
-#: Godunov's flux at the sonic state of transonic rarefactions (branch wetdry,
-#: common.sonic_fluctuations). hydrostatic-hll does not take it (see ShallowWaterHLLE Notes).
-HLL_FIRST_ORDER = ("first-order HLL's diffusion at the sonic point: h(0) is 2.2 % high at 800 "
-                   "cells (3.8 % at 400, 1.2 % at 1600: it converges at order ~0.8); hlle's "
-                   "sonic fluctuations (0.26 %) are left out of hydrostatic-hll, whose "
-                   "granular and hydraulic-jump results they move")
+#: Defects of today's solvers (issue #9): none left on a flat bed. The fwave and roe defects
+#: of the issue (no entropy fix, dry fronts, vacuum) were fixed by the riemann branch; hlle
+#: and augmented smeared the sonic point of the Ritter fan (h(0) 2.2 % and 2.8 % high at 800
+#: cells) until they took Godunov's flux at the sonic state of transonic rarefactions (branch
+#: wetdry, common.sonic_fluctuations); hydrostatic-hll (2.2 %, order ~0.8) takes it on a flat
+#: bed since branch sonic (hydrostatic_hll.hydrostatic_interface: 0.26 %).
 
 
 def dam_height(result, x_dam: float = 0.0) -> float:
@@ -62,7 +59,7 @@ def front(result, threshold: float) -> float:
 
 
 # -- Ritter: dry bed ------------------------------------------------------------------------
-RITTER_KNOWN = {("hydrostatic-hll", 1): HLL_FIRST_ORDER}
+RITTER_KNOWN: dict = {}
 
 
 @pytest.mark.parametrize(("solver", "order"), solver_order_params(RITTER_KNOWN))

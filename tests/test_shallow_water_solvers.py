@@ -289,8 +289,8 @@ TRANSONIC_CASES = [
     (mirrored(on_the_1_rarefaction(1.0, 0.5, 0.3)), (1.0, -0.5), 2),
     ((0.0, 0.0), (1.0, 0.0), 2),
 ]
-#: hydrostatic-hll is HLLE without the sonic fluctuations (see ShallowWaterHLLE Notes).
-SONIC_SOLVERS = [name for name in ("hlle", "augmented") if name in SHALLOW]
+#: hydrostatic-hll takes them on a flat bed only (see ShallowWaterHydrostaticHLL Notes).
+SONIC_SOLVERS = [name for name in ("hlle", "augmented", "hydrostatic-hll") if name in SHALLOW]
 
 
 @pytest.mark.parametrize(("left", "right", "family"), TRANSONIC_CASES)
@@ -322,6 +322,30 @@ def test_a_bed_step_leaves_augmented_without_the_sonic_flux():
     h_s, u_s = sonic_point(*left, 1)
     _, _, amdq, _ = one_interface("augmented", q_l, q_r, (0.0, -0.01))
     assert abs(amdq[0, 0] - (h_s * u_s - q_l[1])) > 1e-3
+
+
+def test_a_bed_step_leaves_hydrostatic_hll_without_the_sonic_flux():
+    """Over a bed step hydrostatic-hll is the HLL flux of Audusse's reconstructed states
+    q* = (h*, h* u), h_l* = h_l - Δb (Audusse et al. 2004, eq. 2.11), written out here,
+    although those states form a transonic 1-rarefaction: the homogeneous sonic state is
+    not the interface state there (with it, the hydraulic jump's Bernoulli branches were
+    4.7x further from the exact ones, branch sonic). A^-ΔQ = F* + (0, ½ g (h_l² - h_l*²))
+    - f(q_l), A^+ΔQ = f(q_r) - F* (h_r* = h_r on the higher side)."""
+    (h_l, u_l), (h_r, u_r), _ = TRANSONIC_CASES[0]
+    step = 0.01
+    star_l, star_r = (h_l - step, (h_l - step) * u_l), (h_r, h_r * u_r)
+    _, _, u_hat, c_hat = textbook_roe_averages(star_l, star_r)
+    s1 = min(u_l - math.sqrt(G * star_l[0]), u_hat - c_hat)
+    s2 = max(u_r + math.sqrt(G * h_r), u_hat + c_hat)
+    assert u_l - math.sqrt(G * star_l[0]) < 0.0 < u_r - math.sqrt(G * h_r)  # transonic
+    f_star_l, f_r = flux(*star_l), flux(*star_r)
+    dq = np.subtract(star_r, star_l)
+    hll = (s2 * f_star_l - s1 * f_r + s1 * s2 * dq) / (s2 - s1)
+    pressure_l = np.array([0.0, 0.5 * G * (h_l * h_l - star_l[0] * star_l[0])])
+    _, _, amdq, apdq = one_interface("hydrostatic-hll", (h_l, h_l * u_l), star_r, (0.0, step))
+    # exact: the hand-written formula; round-off of O(10) operations on O(10) values
+    np.testing.assert_allclose(amdq[:, 0], hll + pressure_l - flux(h_l, h_l * u_l), atol=1e-13)
+    np.testing.assert_allclose(apdq[:, 0], f_r - hll, atol=1e-13)
 
 
 # -- fwave at a receding shoreline ---------------------------------------------------------------

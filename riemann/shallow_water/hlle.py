@@ -4,7 +4,7 @@ The point solver :func:`hll_interface` (HLLE on given, possibly
 reconstructed, depths) is the one implementation: ``hlle`` calls it with the
 cell depths (:func:`hlle_interface`, which adds Godunov's fluctuations at
 transonic rarefactions), ``hydrostatic-hll`` (:mod:`.hydrostatic_hll`) with the
-hydrostatically reconstructed ones (without them, see ShallowWaterHLLE Notes).
+hydrostatically reconstructed ones (with them on a flat bed only).
 """
 
 from __future__ import annotations
@@ -169,12 +169,11 @@ class ShallowWaterHLLE(ShallowWater):
     more mass with f(q_s) than with HLL's flux; at 1600 cells, order 2, the
     centre's depth is 0.16 h* (0.59 h* before) and the relative L1 error of h
     1.22e-3 (1.07e-3 before). Neither converges at the centre on these grids.
-    ``hydrostatic-hll`` (the flagship's solver) does not take them: with the
-    same fluctuations in :func:`hll_interface` the flagship's numbers moved by
-    < 0.04 % (t∞ 0.7120 -> 0.7118 s), but coarse granular variants by up to
-    11 % in run-out (sedimentation momentum off, Δx = 4 mm: 0.876 -> 0.976 m),
-    and the hydraulic jump's Bernoulli branches by 0.019 m (0.01 allowed);
-    that choice needs the flagship's own convergence study (branch wetdry).
+    ``hydrostatic-hll`` (the flagship's solver) takes them on a flat bed only
+    (b_l = b_r; see its Notes): with them at every interface (branch wetdry)
+    the hydraulic jump's Bernoulli branches moved by 0.019 m and a coarse
+    granular variant (sedimentation momentum off, Δx = 4 mm) by 11 % in
+    run-out, both from firings at bed steps (branch sonic).
 
     Dry states: a dry cell's momentum is replaced by 0 (its velocity is 0)
     and the change is added to the fluctuation on that side, exactly as the

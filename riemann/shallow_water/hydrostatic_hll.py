@@ -1,7 +1,9 @@
 """Hydrostatic reconstruction (Audusse et al. 2004) with HLLE: well balanced and positive.
 
 The interface states are reconstructed (:func:`hydrostatic_depths`) and
-solved by the HLLE point solver :func:`~clawlike.riemann.shallow_water.hlle.hll_interface`.
+solved by the HLLE point solver :func:`~clawlike.riemann.shallow_water.hlle.hll_interface`;
+on a flat bed with Godunov's fluctuations at transonic rarefactions
+(:func:`hydrostatic_interface`), which makes it ``hlle`` there.
 """
 
 from __future__ import annotations
@@ -20,18 +22,41 @@ from clawlike.riemann.shallow_water.common import (
     MOMENTUM,
     ShallowWater,
     cell_quantities,
+    cell_velocity,
     gravity_and_tolerance,
     roots,
+    sonic_fluctuations,
 )
-from clawlike.riemann.shallow_water.hlle import hll_interface, hll_point
+from clawlike.riemann.shallow_water.hlle import hll_interface
 
-__all__ = ["ShallowWaterHydrostaticHLL", "hydrostatic_depths", "centred_source_cell"]
+__all__ = ["ShallowWaterHydrostaticHLL", "hydrostatic_depths", "hydrostatic_interface",
+           "centred_source_cell"]
 
 
 @njit(cache=True, error_model="numpy")
 def hydrostatic_depths(h_l, h_r, b_l, b_r):
     """Reconstructed depths h_l* = max(0, h_l - max(0, b_r - b_l)), h_r* likewise."""
     return max(0.0, h_l - max(0.0, b_r - b_l)), max(0.0, h_r - max(0.0, b_l - b_r))
+
+
+@njit(cache=True, error_model="numpy")
+def hydrostatic_interface(
+    h_l, hu_l, u_l, hstar_l, root_l, c_l, h_r, hu_r, u_r, hstar_r, root_r, c_r, flat, g, tol
+):
+    """The ``hydrostatic-hll`` solver at one interface (arguments as :func:`hll_interface`).
+
+    :func:`hll_interface` on the reconstructed depths; where the bed is flat
+    (``flat``: b_l = b_r, so hstar = max(h, 0)) with Godunov's fluctuations at
+    a transonic rarefaction (:func:`~clawlike.riemann.shallow_water.common.sonic_fluctuations`,
+    as ``hlle``). Returns the 10-tuple of :func:`hll_interface`.
+    """
+    out = hll_interface(
+        h_l, hu_l, u_l, hstar_l, root_l, c_l, h_r, hu_r, u_r, hstar_r, root_r, c_r, g, tol
+    )
+    if not flat:
+        return out
+    return sonic_fluctuations(out, h_l, hu_l, u_l, c_l, h_r, u_r, c_r,
+                              hstar_l <= tol, hstar_r <= tol, g)
 
 
 @njit(cache=True, error_model="numpy")
@@ -42,10 +67,15 @@ def _hydrostatic_hll_kernel(q_l, q_r, aux_l, aux_r, params, waves, speeds, amdq,
         b_r = aux_r[BED, i]
         h_l = q_l[DEPTH, i]
         h_r = q_r[DEPTH, i]
+        hu_l = q_l[MOMENTUM, i]
+        hu_r = q_r[MOMENTUM, i]
         hstar_l, hstar_r = hydrostatic_depths(h_l, h_r, b_l, b_r)
-        out = hll_point(
-            h_l, q_l[MOMENTUM, i], h_r, q_r[MOMENTUM, i], hstar_l, hstar_r, g, tol
-        )
+        u_l = cell_velocity(h_l, hu_l, tol)
+        u_r = cell_velocity(h_r, hu_r, tol)
+        root_l, c_l = roots(hstar_l, g)
+        root_r, c_r = roots(hstar_r, g)
+        out = hydrostatic_interface(h_l, hu_l, u_l, hstar_l, root_l, c_l,
+                                    h_r, hu_r, u_r, hstar_r, root_r, c_r, b_l == b_r, g, tol)
         store_two_waves(out, i, waves, speeds, amdq, apdq)
 
 
@@ -54,7 +84,7 @@ def _hydrostatic_hll_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
     """:func:`_hydrostatic_hll_kernel` on interfaces i+1/2 of a window (cells i, i+1).
 
     Returns max|s| (NaN if a speed is NaN). Both kernels call
-    :func:`hll_interface`, so the results are identical. Each cell's u, √h
+    :func:`hydrostatic_interface`, so the results are identical. Each cell's u, √h
     and √(g h) (:func:`cell_quantities`) are computed once and used on both of its
     interfaces wherever the reconstruction leaves its depth unchanged
     (h* = h > 0, i.e. that side is the higher bed or the bed is flat);
@@ -83,9 +113,8 @@ def _hydrostatic_hll_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
             root_r, c_r = root_cell_r, c_cell_r
         else:
             root_r, c_r = roots(hstar_r, g)
-        out = hll_interface(
-            h_l, hu_l, u_l, hstar_l, root_l, c_l, h_r, hu_r, u_r, hstar_r, root_r, c_r, g, tol
-        )
+        out = hydrostatic_interface(h_l, hu_l, u_l, hstar_l, root_l, c_l,
+                                    h_r, hu_r, u_r, hstar_r, root_r, c_r, b_l == b_r, g, tol)
         store_two_waves(out, i, waves, speeds, amdq, apdq)
         smax, nan_seen = max_speed(smax, nan_seen, out[4], out[5])
     return np.nan if nan_seen else smax
@@ -164,6 +193,21 @@ class ShallowWaterHydrostaticHLL(ShallowWater):
     to the rounding of h + b itself. With b_l = b_r, h* = h and
     amdq + apdq = f(q_r) - f(q_l) (conservative for a flat bed). A dry
     cell's momentum is replaced by 0 as in ``hlle``.
+
+    Transonic rarefactions on a flat bed (b_l = b_r): Godunov's fluctuations
+    at the sonic state, A^-ΔQ = f(q_s) - f(q_l), A^+ΔQ = f(q_r) - f(q_s),
+    waves and speeds unchanged, exactly as ``hlle`` (see
+    :class:`~clawlike.riemann.shallow_water.hlle.ShallowWaterHLLE`), so on a
+    flat bed the two solvers agree. Ritter's h(0) at 800 cells, order 1:
+    2.2 % high without them, 0.26 % with them. Over a bed step (b_l ≠ b_r) they
+    are not taken, as in ``augmented``: the reconstructed states then often
+    look like a transonic rarefaction (a steady transcritical crest, a flow
+    down the deposit's step) whose homogeneous sonic state is not the
+    interface state. Measured on branch sonic with them at every interface:
+    the hydraulic jump's Bernoulli branches 4.7x further from the exact ones
+    (max error 4.0e-3 -> 1.9e-2 m at 250 cells, 2.1e-3 -> 9.6e-3 at 500), and
+    of the firings in a granular collapse 85 % were at bed steps (wet on both
+    sides). The flagship moves by < 0.04 % either way.
 
     Positivity: h* <= h and the HLLE middle state has non-negative depth,
     so the first-order scheme keeps h >= 0 under the CFL condition of the

@@ -15,7 +15,9 @@ from a048c8a; the layout itself changes none);
 bounded Einfeldt f-waves at emptying sides, hydrostatic-hll's MUSCL path at order 2 over a
 varying bed, weno5's shallow-water method of lines, Pouliquen TR-BDF2's Newton start and stop
 (round-off). The flagship at its defaults and the classic roe, fwave-on-wet and
-hydrostatic-hll-on-flat-bed runs are bitwise those of version 2.
+hydrostatic-hll-on-flat-bed runs are bitwise those of version 2;
+4 = hydrostatic-hll takes Godunov's sonic fluctuations at transonic rarefactions on a flat bed
+(branch sonic): its flat-bed runs are hlle's; the flagship's run-out is unchanged, t∞ moves 0.01 %.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ __all__ = ["NUMERICS_VERSION", "__version__", "differences", "versions"]
 __version__ = "0.1.0"
 
 #: Bump whenever results change (see the module docstring); documented in docs/model.md.
-NUMERICS_VERSION = 3
+NUMERICS_VERSION = 4
 
 
 def _installed(package: str) -> str:

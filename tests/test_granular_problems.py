@@ -29,20 +29,28 @@ COARSE = 4e-3
 ROUND_OFF = 1e-12
 #: Regression values recorded at commit a048c8a (Δx = 4 mm unless named): run-outs are cell
 #: edges and are pinned to the cell (abs 1e-9 m); times and heights to 1e-9 relative.
+#: Re-recorded at commit 540c4fd (branch sonic: hydrostatic-hll takes Godunov's flux at the
+#: sonic state of transonic rarefactions on a flat bed, i.e. over the bare bed ahead of the
+#: deposit): static times and back heights moved by < 0.1 % (default 0.7128595 -> 0.7131151 s,
+#: 0.2257889 -> 0.2259650 m; wedge_none 0.1647940 -> 0.1647479 m; wedge_straight
+#: 0.7463436 -> 0.7461735 s, 0.2202645 -> 0.2204443 m), the run-out with the wedge's momentum
+#: off by one cell (0.776 -> 0.78) and its front at 0.25 s by two (0.264 -> 0.272); the
+#: default run-out and all others are unchanged. At Δx = 1 mm the flagship's run-out stays
+#: 0.803 m and t∞ moves 0.71203 -> 0.71196 s (0.01 %).
 RECORDED = {
     "runout_default_dx": 0.803,
     "runout": {"default": 0.8, "rain_momentum_off": 0.78, "sedimentation_momentum_off": 0.876,
-               "wedge_momentum_off": 0.776, "Ls_fall_fast": 0.756, "Ls_fall_slow": 0.82,
+               "wedge_momentum_off": 0.78, "Ls_fall_fast": 0.756, "Ls_fall_slow": 0.82,
                "wedge_none": 0.796, "wedge_straight": 0.796,
                # fwave with a 1e-8 m prelayer: 0.8 (= default) at a048c8a; 0.796, one 4 mm
                # cell shorter, since e3ae0d2 (branch riemann: fwave's entropy fix, HLLE
                # f-waves at thin and dry fronts, dry cells' momentum zeroed)
                "fwave_prelayer": 0.796},
-    "static_time": {"default": 0.7128595122112577, "wedge_none": 0.8300000000000001,
-                    "wedge_straight": 0.7463435733764432},
-    "back_height": {"default": 0.22578887559392463, "wedge_none": 0.16479402950800803,
-                    "wedge_straight": 0.22026451062564442},
-    "front_at_0.25s": {"wedge_momentum_on": 0.204, "wedge_momentum_off": 0.264},
+    "static_time": {"default": 0.7131150957198489, "wedge_none": 0.8300000000000001,
+                    "wedge_straight": 0.7461734883065523},
+    "back_height": {"default": 0.2259650362399503, "wedge_none": 0.16474786266728722,
+                    "wedge_straight": 0.2204443424785106},
+    "front_at_0.25s": {"wedge_momentum_on": 0.204, "wedge_momentum_off": 0.272},
 }
 
 
@@ -280,8 +288,10 @@ def test_resumed_run_continues_exactly():
 
 #: Run-outs [m] at Δx = 4 mm recorded at commit a048c8a for the granular hard cases of
 #: test_hard_cases.py, whose tests assert only their order (the exact sizes of the friction
-#: terms behind them are tested on a uniform layer in test_granular_switches.py).
-HARD_CASE_RUNOUTS = {"mu0": ({"mu": 0.0, "length": 4.0}, 0.912),
+#: terms behind them are tested on a uniform layer in test_granular_switches.py); mu0
+#: re-recorded at commit 540c4fd, one cell longer (0.912 -> 0.916: hydrostatic-hll's sonic
+#: flux on a flat bed, branch sonic).
+HARD_CASE_RUNOUTS = {"mu0": ({"mu": 0.0, "length": 4.0}, 0.916),
                      "mu2": ({"mu": 2.0}, 0.348),
                      "steep_35": ({"theta": 35.0, "length": 6.0}, 0.896),
                      "a30": ({"a": 30.0, "length": 6.0}, 1.908)}

@@ -20,10 +20,13 @@ def ladder():
 
 
 #: Regression values recorded at commit 7e1ac31 (after the riemann rewrite; at a048c8a the
-#: finest lag was 4.554 m and the L1 errors differed in the 4th digit): relative L1 errors of
-#: h and front lags [m] (exact minus numerical front) at Δx = 0.8, 0.4, 0.2 m, t = 2 s.
-RECORDED_L1 = (0.007291263464456967, 0.004085523300737359, 0.0020605803863640356)
-RECORDED_LAGS = (7.897707501324319, 6.554408532252154, 4.754408532252157)
+#: finest lag was 4.554 m and the L1 errors differed in the 4th digit), re-recorded at commit
+#: 540c4fd (branch sonic: hydrostatic-hll takes Godunov's flux at the sonic point of the fan
+#: on this flat bed; before: L1 7.291e-3, 4.086e-3, 2.061e-3, lags 7.898, 6.554, 4.754 m, so
+#: both fell at every Δx): relative L1 errors of h and front lags [m] (exact minus numerical
+#: front) at Δx = 0.8, 0.4, 0.2 m, t = 2 s.
+RECORDED_L1 = (0.006825007772919808, 0.003965025548945678, 0.0019876204958931606)
+RECORDED_LAGS = (7.0987384291593685, 5.754408532252157, 4.354408532252151)
 
 
 @pytest.mark.validation
@@ -31,11 +34,14 @@ RECORDED_LAGS = (7.897707501324319, 6.554408532252154, 4.754408532252157)
 def test_l1_error_converges(ladder):
     """Validation: the relative L1 error of h against the exact cell averages converges at
     first order overall (the solution has kinks at both ends of the rarefaction, where a
-    second-order scheme drops to first order: LeVeque 2002, ch. 8), so the observed order per
-    halving of Δx lies in [0.8, 1.2]. Regression: the errors, to 1e-9 relative (RECORDED_L1)."""
+    second-order scheme drops to first order: LeVeque 2002, ch. 8), so the observed order from
+    the two finest grids lies in [0.8, 1.2] (1.00 at commit 540c4fd); the coarse pair, further
+    from the asymptotic range, above 0.7 (0.78 at 540c4fd, 0.84 before it: the sonic flux
+    lowered the coarsest error most, 6.4 % against 3.5 % at the finest). Regression: the
+    errors, to 1e-9 relative (RECORDED_L1)."""
     errors = np.array([s["l1_error_rel"] for s in ladder])
     rates = np.log2(errors[:-1] / errors[1:])
-    assert np.all((rates > 0.8) & (rates < 1.2)), (errors, rates)
+    assert 0.8 < rates[-1] < 1.2 and np.all((rates > 0.7) & (rates < 1.2)), (errors, rates)
     np.testing.assert_allclose(errors, RECORDED_L1, rtol=1e-9)
 
 

@@ -131,7 +131,9 @@ def test_dry_dam_break_front_speed(solver):
     (branch riemann: momentum zeroed in cells at or below the dry tolerance, so the
     thinnest edge of the front, the cells just above 1e-6 m, advances later; 0.11 and
     0.0575 at 03689eb). hlle re-pinned at 0.11 and 0.0725 on branch wetdry (commit after
-    25ccc05: Godunov's flux at the sonic state of transonic rarefactions, hlle only).
+    25ccc05: Godunov's flux at the sonic state of transonic rarefactions, hlle only);
+    hydrostatic-hll (0.14, 0.08 before) re-pinned at commit 540c4fd (branch sonic: it takes
+    the same fluctuations on a flat bed, where it is then hlle, so hlle's values).
     """
     h_left, g = 1.0, 1.0
     exact_speed = 2.0 * math.sqrt(g * h_left)
@@ -144,7 +146,7 @@ def test_dry_dam_break_front_speed(solver):
                   for q in result.frames_q[1:]]
         speed_errors.append(abs((fronts[1] - fronts[0]) / 0.5 - exact_speed))
     assert speed_errors[1] < speed_errors[0]
-    pinned = {"hlle": [0.11, 0.0725], "hydrostatic-hll": [0.14, 0.08]}[solver]
+    pinned = {"hlle": [0.11, 0.0725], "hydrostatic-hll": [0.11, 0.0725]}[solver]
     np.testing.assert_allclose(speed_errors, pinned, rtol=0, atol=1e-9)
 
 

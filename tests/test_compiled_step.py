@@ -6,7 +6,8 @@ path of :class:`~clawlike.timeloop.Simulation` (``sim.compiled_step = False``), 
 independent implementation of the same loop: every frame, the times, the summary, the
 sources' memory, the budget and the monitor's memory. The flagship also checks its
 validation numbers (README, "The sedimenting collapse": x_∞ = 0.803 m, t_xf = 0.630 s,
-t_∞ = 0.712 s, 1578 steps, mass error ~1e-16; recorded at 27eca94 before the driver).
+t_∞ = 0.712 s, 1583 steps, mass error ~1e-16; recorded at 27eca94 before the driver,
+the steps re-pinned at 540c4fd).
 """
 
 from __future__ import annotations
@@ -58,12 +59,14 @@ def test_flagship_is_bitwise_the_python_path_and_keeps_its_numbers():
     assert python_sim._stepper() is None and driver_sim._stepper() is not None
     assert_same_run(python_sim, python_run, driver_sim, driver_run)
     summary = driver_run.summary
-    # README "The sedimenting collapse" (numbers of the Python path at 27eca94); each abs is
-    # half a unit in the last digit the README gives
+    # README "The sedimenting collapse" (numbers of the Python path at 27eca94; t_xf, t∞ and
+    # the steps re-pinned at commit 540c4fd, branch sonic: hydrostatic-hll's sonic flux on a
+    # flat bed; they were 0.6306 s, 0.71203 s and 1578); each abs is half a unit in the last
+    # digit given
     assert summary["runout_m"] == pytest.approx(0.803, abs=5e-4)
-    assert summary["front_stop_time_s"] == pytest.approx(0.6306, abs=5e-5)
-    assert summary["static_time_s"] == pytest.approx(0.71203, abs=5e-6)
-    assert summary["steps"] == 1578
+    assert summary["front_stop_time_s"] == pytest.approx(0.6301, abs=5e-5)
+    assert summary["static_time_s"] == pytest.approx(0.71196, abs=5e-6)
+    assert summary["steps"] == 1583
     assert abs(summary["mass_error_rel"]) < 1e-14  # the budget closes to round-off
 
 

@@ -289,6 +289,10 @@ def test_legends_are_off_the_data(figure_files):
             for ax in fig.axes:
                 assert not box.overlaps(ax.get_window_extent()), problem
                 for line in ax.get_lines():
+                    if not np.isfinite(line.get_xydata()).all(axis=1).any():
+                        # nothing drawn (e.g. no flowing cell left in the collapse's last
+                        # frame): its null extent would "overlap" everything
+                        continue
                     assert not box.overlaps(line.get_window_extent(renderer)), problem
 
 

@@ -304,8 +304,10 @@ def test_wedge_removal_on_a_coarse_grid():
 
 def test_material_leaving_the_channel_is_counted_in_the_budget():
     """No friction, no sedimentation: the layer flows out of the 2 m channel. The outflow
-    through the open end closes the mass budget, and the run-out is flagged a lower bound."""
-    sim = clawlike.simulation("sedimenting-collapse", mu=0.0, Ls=0.0, wedge="none", dx=4e-3,
+    through the open end closes the mass budget, and the run-out is flagged a lower bound.
+    Δx = 1 cm: none of the three checks depends on the grid (the budget closes to round-off
+    at any Δx), and it runs 6x faster than at 4 mm."""
+    sim = clawlike.simulation("sedimenting-collapse", mu=0.0, Ls=0.0, wedge="none", dx=1e-2,
                               t_final=2.0)
     result = sim.run()
     assert result.summary["outflow_m2"] > 0.0

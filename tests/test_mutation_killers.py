@@ -344,3 +344,85 @@ def test_bed_source_time_term_changes_only_the_windows_updated_cells():
     np.testing.assert_array_equal(q[:, outside], before[:, outside])
     np.testing.assert_array_equal(q[0], before[0])
     assert np.all(q[1, inside] != before[1, inside])  # the term acts where it should
+
+
+# --- the Euler Roe solver's Harten-Hyman entropy fix (euler_kernels.py _roe_interface) -------
+
+def _euler_roe_by_hand(q_l, q_r, gamma):
+    """Roe speeds and waves of the Euler equations, Toro (2009) §11.3.3, eqs. (11.60)-(11.70):
+    Roe averages with weights √ρ, then α̃_2 from the energy jump, α̃_1 from the momentum jump,
+    α̃_3 = Δρ - α̃_1 - α̃_2 (the kernel takes α̃_3 first and α̃_1 last)."""
+    def primitive(q):
+        rho, m, energy = q
+        u = m / rho
+        p = (gamma - 1.0) * (energy - 0.5 * rho * u * u)
+        return rho, u, p, (energy + p) / rho
+
+    rho_l, u_l, p_l, h_l = primitive(q_l)
+    rho_r, u_r, p_r, h_r = primitive(q_r)
+    w_l, w_r = math.sqrt(rho_l), math.sqrt(rho_r)
+    u = (w_l * u_l + w_r * u_r) / (w_l + w_r)
+    h = (w_l * h_l + w_r * h_r) / (w_l + w_r)
+    a = math.sqrt((gamma - 1.0) * (h - 0.5 * u * u))
+    d = np.asarray(q_r) - np.asarray(q_l)
+    alpha_2 = (gamma - 1.0) / (a * a) * (d[0] * (h - u * u) + u * d[1] - d[2])
+    alpha_1 = (d[0] * (u + a) - d[1] - a * alpha_2) / (2.0 * a)
+    alpha_3 = d[0] - alpha_1 - alpha_2
+    eigenvectors = [np.array([1.0, u - a, h - u * a]), np.array([1.0, u, 0.5 * u * u]),
+                    np.array([1.0, u + a, h + u * a])]
+    waves = [al * r for al, r in zip((alpha_1, alpha_2, alpha_3), eigenvectors)]
+    return (u - a, u, u + a), waves
+
+
+def _sound_speed(q, gamma):
+    rho, m, energy = q
+    return math.sqrt(gamma * (gamma - 1.0) * (energy - 0.5 * m * m / rho) / rho)
+
+
+def _conserved(rho, u, p, gamma):
+    return (rho, rho * u, p / (gamma - 1.0) + 0.5 * rho * u * u)
+
+
+@pytest.mark.validation
+def test_euler_roe_entropy_fix_splits_a_transonic_3_rarefaction_by_harten_hyman():
+    """A pure 3-rarefaction, transonic: q_l on the 3-integral curve through q_r (isentropic,
+    u - 2c/(γ-1) constant; Toro 2009 §4.3) with c_l = 0.8 c_r, so u_l + c_l < 0 < u_r + c_r.
+
+    Reference, written here: Roe's waves (Toro 2009 §11.3.3) and Harten & Hyman's (1983)
+    split of the 3-wave (LeVeque 2002 §15.3.5): with λ_l = u + c of the Roe state
+    q_r - W_3 and λ_r = u_r + c_r, if λ_l < 0 < λ_r then A^-ΔQ = Σ_{p<3} min(s_p, 0) W_p +
+    β λ_l W_3 and A^+ΔQ = Σ_{p<3} max(s_p, 0) W_p + (1 - β) λ_r W_3, β = (λ_r - ŝ_3)/(λ_r -
+    λ_l). Tolerance 1e-13 relative to |ΔQ|: the same formulas in another order of
+    operations, O(1) numbers, round-off. Kills ``euler_kernels.py _roe_interface: u_r + c_r
+    -> u_r - c_r`` (run 6, line 117): here u_r - c_r < 0, so the mutant takes the 3-wave as
+    not transonic and gives A^+ΔQ its full ŝ_3 W_3 (ŝ_3 = 0.70 > 0) and A^-ΔQ none of it,
+    where the split puts β λ_l W_3 (λ_l = -0.19) into A^-ΔQ.
+    """
+    gamma = 1.4
+    rho_r, u_r, p_r = 1.0, 0.0, 1.0
+    c_r = math.sqrt(gamma * p_r / rho_r)
+    c_l = 0.8 * c_r
+    u_l = u_r - 2.0 * (c_r - c_l) / (gamma - 1.0)
+    rho_l = rho_r * (c_l / c_r) ** (2.0 / (gamma - 1.0))  # isentropic: c² ∝ ρ^(γ-1)
+    p_l = p_r * (rho_l / rho_r) ** gamma
+    q_l, q_r = _conserved(rho_l, u_l, p_l, gamma), _conserved(rho_r, u_r, p_r, gamma)
+    speeds, waves = _euler_roe_by_hand(q_l, q_r, gamma)
+    lam_l = (q_r[1] - waves[2][1]) / (q_r[0] - waves[2][0]) + _sound_speed(
+        np.asarray(q_r) - waves[2], gamma)
+    lam_r = u_r + c_r
+    assert lam_l < 0.0 < lam_r  # transonic
+    assert u_r - c_r < 0.0  # where the mutant's test lam_l < u_r - c_r fails
+    beta = (lam_r - speeds[2]) / (lam_r - lam_l)
+    want_m = sum(min(s, 0.0) * w for s, w in zip(speeds[:2], waves[:2])) + beta * lam_l * waves[2]
+    want_p = sum(max(s, 0.0) * w for s, w in zip(speeds[:2], waves[:2])) \
+        + (1.0 - beta) * lam_r * waves[2]
+    np.testing.assert_allclose(want_m + want_p, sum(s * w for s, w in zip(speeds, waves)),
+                               rtol=1e-13, atol=1e-13)  # the split keeps A ΔQ
+    solver = riemann_solvers.get("euler-roe")(gamma=gamma, entropy_fix=True)
+    no_aux = np.zeros((0, 1))
+    _, got_speeds, amdq, apdq = solver.solve(np.array(q_l)[:, None], np.array(q_r)[:, None],
+                                             no_aux, no_aux)
+    scale = 1e-13 * np.abs(np.asarray(q_r) - np.asarray(q_l)).max()
+    np.testing.assert_allclose(got_speeds[:, 0], speeds, rtol=0, atol=scale)
+    np.testing.assert_allclose(amdq[:, 0], want_m, rtol=0, atol=scale)
+    np.testing.assert_allclose(apdq[:, 0], want_p, rtol=0, atol=scale)

@@ -426,3 +426,66 @@ def test_euler_roe_entropy_fix_splits_a_transonic_3_rarefaction_by_harten_hyman(
     np.testing.assert_allclose(got_speeds[:, 0], speeds, rtol=0, atol=scale)
     np.testing.assert_allclose(amdq[:, 0], want_m, rtol=0, atol=scale)
     np.testing.assert_allclose(apdq[:, 0], want_p, rtol=0, atol=scale)
+
+
+# --- the wet/dry wall test (shallow_water/common.py wall_ahead) ------------------------------
+
+def _wall_problem_middle_depth(h, hu, g):
+    """HLL middle depth of the wall problem (h, hu) | (h, -hu) (George 2008, §5.2), written
+    here from Toro (2001, §10.3): h* = (s_2 h_r - s_1 h_l - (hu_r - hu_l)) / (s_2 - s_1) with
+    Einfeldt's s_1 = min(u_l - c_l, û - ĉ), s_2 = max(u_r + c_r, û + ĉ); the Roe averages of
+    mirror states are û = 0, ĉ = √(g h)."""
+    u, c = hu / h, math.sqrt(g * h)
+    s_1 = min(u - c, -c)
+    s_2 = max(-u + c, c)
+    return (s_2 * h - s_1 * h - (-hu - hu)) / (s_2 - s_1)
+
+
+# Wet states flowing away from the dry cell (there the Einfeldt speed depends on u): h > 1 and
+# h < 1, so that u -> hu·h moves h* either way; with |u| != 1 (sign·u -> sign/u is exact there).
+# h* and the mutants' values: (2, -0.5): 1.797, both mutants 1.844; (0.5, -0.3): 0.4404,
+# hu·h 0.4345, sign/u 0.4730: each outside the ±1 % band around h* probed below.
+WALL_STATES = [(2.0, -0.5), (0.5, -0.3)]
+
+
+@pytest.mark.validation
+@pytest.mark.parametrize("name", ["augmented", "fwave"])
+@pytest.mark.parametrize("state", WALL_STATES)
+@pytest.mark.parametrize("dry_side", ["right", "left"])
+@pytest.mark.parametrize("step", [0.99, 1.01])
+def test_dry_cell_is_a_wall_exactly_when_its_bed_is_above_the_wall_problems_middle_surface(
+        name, state, dry_side, step):
+    """A wet cell (bed 0) beside a dry one with bed b = step · h*, h* the HLL middle depth of
+    the wall problem computed here (George 2008 §5.2; :func:`_wall_problem_middle_depth`).
+
+    b > h* (step 1.01): a wall. Then no water enters the dry cell (its fluctuation is exactly
+    0) and the mass flux through the interface is 0, so the wet cell's fluctuation carries
+    its whole f(q)_h = hu (A^-ΔQ_h = 0 - hu beside a dry right cell, A^+ΔQ_h = hu - 0 beside
+    a dry left one): exact up to one rounding, 1e-14 relative. b < h* (step 0.99): not a
+    wall, water spills onto the step: the dry cell's depth change (-A^+ΔQ_h on the right,
+    -A^-ΔQ_h on the left, per Δt/Δx) is > 0. The states flow away from the dry cell, where
+    the Einfeldt speed of the wall problem is |u| + c. Kills, in ``common.py wall_ahead``
+    (run 6): ``u = hu / h -> hu * h`` (line 117) and ``sign * u -> sign / u`` (line 118),
+    which move the predicted h* by 1.4-7 % (values at WALL_STATES), across one of the bed
+    heights 0.99 h*, 1.01 h*.
+    """
+    g = 9.81
+    h, hu = state
+    h_star = _wall_problem_middle_depth(h, hu, g)
+    wet = np.array([[h], [hu]])
+    dry = np.zeros((2, 1))
+    bed = np.array([[step * h_star]])
+    flat = np.zeros((1, 1))
+    solver = riemann_solvers.get(name)(g=g)
+    if dry_side == "right":
+        _, _, into_wet, into_dry = solver.solve(wet, dry, flat, bed)
+        wall_flux = 0.0 - hu
+    else:  # the mirror image: the wet state moves right, away from the dry left cell
+        wet[1] = -hu
+        _, _, into_dry, into_wet = solver.solve(dry, wet, bed, flat)
+        wall_flux = -hu - 0.0
+    if step > 1.0:
+        np.testing.assert_array_equal(into_dry[:, 0], 0.0)
+        assert into_wet[0, 0] == pytest.approx(wall_flux, rel=1e-14)
+    else:
+        assert -into_dry[0, 0] > 0.0

@@ -370,7 +370,7 @@ def _euler_roe_by_hand(q_l, q_r, gamma):
     alpha_3 = d[0] - alpha_1 - alpha_2
     eigenvectors = [np.array([1.0, u - a, h - u * a]), np.array([1.0, u, 0.5 * u * u]),
                     np.array([1.0, u + a, h + u * a])]
-    waves = [al * r for al, r in zip((alpha_1, alpha_2, alpha_3), eigenvectors)]
+    waves = [al * r for al, r in zip((alpha_1, alpha_2, alpha_3), eigenvectors, strict=True)]
     return (u - a, u, u + a), waves
 
 
@@ -413,10 +413,11 @@ def test_euler_roe_entropy_fix_splits_a_transonic_3_rarefaction_by_harten_hyman(
     assert lam_l < 0.0 < lam_r  # transonic
     assert u_r - c_r < 0.0  # where the mutant's test lam_l < u_r - c_r fails
     beta = (lam_r - speeds[2]) / (lam_r - lam_l)
-    want_m = sum(min(s, 0.0) * w for s, w in zip(speeds[:2], waves[:2])) + beta * lam_l * waves[2]
-    want_p = sum(max(s, 0.0) * w for s, w in zip(speeds[:2], waves[:2])) \
-        + (1.0 - beta) * lam_r * waves[2]
-    np.testing.assert_allclose(want_m + want_p, sum(s * w for s, w in zip(speeds, waves)),
+    s_1, s_2, s_3 = speeds
+    w_1, w_2, w_3 = waves
+    want_m = min(s_1, 0.0) * w_1 + min(s_2, 0.0) * w_2 + beta * lam_l * w_3
+    want_p = max(s_1, 0.0) * w_1 + max(s_2, 0.0) * w_2 + (1.0 - beta) * lam_r * w_3
+    np.testing.assert_allclose(want_m + want_p, s_1 * w_1 + s_2 * w_2 + s_3 * w_3,
                                rtol=1e-13, atol=1e-13)  # the split keeps A ΔQ
     solver = riemann_solvers.get("euler-roe")(gamma=gamma, entropy_fix=True)
     no_aux = np.zeros((0, 1))
@@ -489,3 +490,71 @@ def test_dry_cell_is_a_wall_exactly_when_its_bed_is_above_the_wall_problems_midd
         assert into_wet[0, 0] == pytest.approx(wall_flux, rel=1e-14)
     else:
         assert -into_dry[0, 0] > 0.0
+
+
+# --- wavestep.py: the generic update with two equations and three waves; the withdrawal loop --
+
+def _phi_mc(theta):
+    """Monotonized centred limiter φ(θ) = max(0, min((1 + θ)/2, 2, 2θ)) (van Leer 1977;
+    LeVeque 2002, §6.9)."""
+    return max(0.0, min(0.5 * (1.0 + theta), 2.0, 2.0 * theta))
+
+
+@pytest.mark.validation
+def test_second_order_update_of_two_equations_with_three_waves_is_leveques(rng):
+    """Two equations, three waves per interface (allowed: ``num_waves`` is the solver's own,
+    e.g. GeoClaw's augmented solver has three for shallow water), MC limiter, Δt/Δx = 0.5.
+
+    Reference, written here: LeVeque (2002) eqs. (6.59)-(6.61), with waves limited as in §9.13:
+    Q_i -= ν (A^+ΔQ_{i-1/2} + A^-ΔQ_{i+1/2}) + ν (F̃_{i+1/2} - F̃_{i-1/2}), F̃ = ½ Σ_p |s_p|
+    (1 - ν |s_p|) φ(θ_p) W_p, θ_p = W_p,I · W_p / |W_p|² with I the upwind interface, and
+    A^∓ΔQ = Σ_p s_p^∓ W_p. Tolerance 1e-13 absolute: O(1) values, some 50 rounded
+    operations. Kills ``wavestep.py update_compiled: num_waves == 2 -> != 2`` (line 101,
+    old run at the earlier wavestep): the mutant sends this system to the unrolled 2×2
+    path, which reads waves 0 and 1 only and drops the third wave's correction flux.
+    """
+    m, num_eqn, num_waves, nu = 12, 2, 3, 0.5
+    waves = np.asfortranarray(rng.uniform(-0.5, 0.5, (num_eqn, num_waves, m - 1)))
+    speeds = np.asfortranarray(rng.choice([-1.0, 1.0], (num_waves, m - 1))
+                               * rng.uniform(0.2, 1.5, (num_waves, m - 1)))
+    amdq = np.asfortranarray(np.einsum("pj,kpj->kj", np.minimum(speeds, 0.0), waves))
+    apdq = np.asfortranarray(np.einsum("pj,kpj->kj", np.maximum(speeds, 0.0), waves))
+    q0 = rng.uniform(1.0, 2.0, (num_eqn, m))
+    flux = np.zeros((num_eqn, m - 1))
+    for j in range(1, m - 2):  # interfaces of the updated cells 2 .. m-3
+        for p in range(num_waves):
+            w, s = waves[:, p, j], speeds[p, j]
+            upwind = waves[:, p, j - 1 if s > 0.0 else j + 1]
+            phi = _phi_mc(float(upwind @ w) / float(w @ w))
+            flux[:, j] += 0.5 * abs(s) * (1.0 - nu * abs(s)) * phi * w
+    want = q0.copy()
+    for i in range(2, m - 2):
+        want[:, i] -= nu * (apdq[:, i - 1] + amdq[:, i]) + nu * (flux[:, i] - flux[:, i - 1])
+    q = np.asfortranarray(q0.copy())
+    assert update_compiled(q, waves, speeds, amdq, apdq, nu, True, 4, False, -1)
+    np.testing.assert_allclose(q, want, rtol=0, atol=1e-13)
+
+
+@pytest.mark.validation
+def test_withdrawal_cascades_to_a_neighbour_on_the_left_already_passed():
+    """withdraw_corrections repeats its pass "while withdrawing makes a neighbour negative"
+    (its Notes), also for a neighbour on the left, which the pass has already left behind.
+
+    One scalar wave per interface, s = 2, Δt/Δx = 1/4, φ = 1 (no limiter): F̃_j = ½ |s|
+    (1 - Δt/Δx |s|) W_j = 0.5 W_j (LeVeque 2002, eq. 6.59); withdrawing F̃_j adds Δt/Δx F̃_j
+    to cell j and subtracts it from cell j+1 (the conventions of test_wavestep_kernels.py).
+    Cells 2..5 = (1, 0.01, -0.05, 1), W_2 = W_3 = -0.2, W_4 = 0.4 (F̃ = -0.1, -0.1, 0.2).
+    Pass 1, cell 4 < 0: F̃_3 withdrawn, cell 3: 0.01 - 0.025 = -0.015, cell 4: -0.025; F̃_4
+    withdrawn, cell 4: 0.025, cell 5: 0.95. Pass 2, cell 3 < 0: F̃_2 withdrawn, cell 2: 0.975,
+    cell 3: 0.01. Three interfaces, every cell >= 0, the sum kept. Exact up to the rounding
+    of a few sums of O(1) numbers: 1e-15 absolute. Kills ``wavestep.py withdraw_corrections:
+    changed = True -> False`` (line 192): one pass only, cell 3 left at -0.015 and 2 withdrawn.
+    """
+    from test_wavestep_kernels import arrays, withdraw
+
+    q, waves, speeds = arrays([1.0, 0.01, -0.05, 1.0], [0, 0, -0.2, -0.2, 0.4, 0, 0])
+    before = q.sum()
+    count = withdraw(q, waves, speeds, fwave=False)
+    np.testing.assert_allclose(q[0, 2:6], [0.975, 0.01, 0.025, 0.95], rtol=0, atol=1e-15)
+    assert count == 3
+    assert q.sum() == pytest.approx(before, rel=1e-15)

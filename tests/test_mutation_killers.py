@@ -442,12 +442,12 @@ def _wall_problem_middle_depth(h, hu, g):
     return (s_2 * h - s_1 * h - (-hu - hu)) / (s_2 - s_1)
 
 
-# Wet states flowing away from the dry cell (there the Einfeldt speed depends on u): h > 1 and
-# h < 1, so that u -> hu·h moves h* either way; with |u| != 1 (sign·u -> sign/u is exact there).
-# h* and the mutants' values: (2, -0.5): 1.797, both mutants 1.844; (0.5, -0.3): 0.4404,
-# hu·h 0.4345, sign/u 0.4730; sign·u - c (|s| = c while |u| < 2c): 1.774 and 0.4323. Each is
-# outside the ±1 % band around h* probed below.
-WALL_STATES = [(2.0, -0.5), (0.5, -0.3)]
+# Wet states (h, hu) flowing away from the dry cell (there the Einfeldt speed depends on u),
+# h > 1 and h < 1, so that u -> hu·h moves h* either way, |u| = 0.5, 0.6 != 1 (where
+# sign·u -> sign/u is exact). h* and the mutants' h* / h*: (2, -1): 1.797; hu·h 1.026,
+# sign/u 1.026, sign·u - c (|s| = c while |u| < 2c) 0.987; (0.5, -0.3): 0.3934; 0.948, 1.074,
+# 0.927. Each is outside the ±1 % band around h* probed below.
+WALL_STATES = [(2.0, -1.0), (0.5, -0.3)]
 
 
 @pytest.mark.validation
@@ -468,7 +468,7 @@ def test_dry_cell_is_a_wall_exactly_when_its_bed_is_above_the_wall_problems_midd
     -A^-ΔQ_h on the left, per Δt/Δx) is > 0. The states flow away from the dry cell, where
     the Einfeldt speed of the wall problem is |u| + c. Kills, in ``common.py wall_ahead``
     (run 6): ``u = hu / h -> hu * h`` (line 117), ``sign * u -> sign / u`` and ``sign * u + c
-    -> sign * u - c`` (line 118), which move the predicted h* by 1.3-7 % (values at
+    -> sign * u - c`` (line 118), which move the predicted h* by 1.3-7.4 % (values at
     WALL_STATES), across one of the bed heights 0.99 h*, 1.01 h*.
     """
     g = 9.81

@@ -457,27 +457,31 @@ WALL_STATES = [(2.0, -1.0), (0.5, -0.3)]
 @pytest.mark.parametrize("step", [0.99, 1.01])
 def test_dry_cell_is_a_wall_exactly_when_its_bed_is_above_the_wall_problems_middle_surface(
         name, state, dry_side, step):
-    """A wet cell (bed 0) beside a dry one with bed b = step · h*, h* the HLL middle depth of
-    the wall problem computed here (George 2008 §5.2; :func:`_wall_problem_middle_depth`).
+    """A wet cell (bed b_w = 0.3) beside a dry one with bed b = b_w + step · h*, h* the HLL
+    middle depth of the wall problem computed here (George 2008 §5.2;
+    :func:`_wall_problem_middle_depth`): the test is h* + b_w < b.
 
-    b > h* (step 1.01): a wall. Then no water enters the dry cell (its fluctuation is exactly
+    b > b_w + h* (step 1.01): a wall. Then no water enters the dry cell (its fluctuation is exactly
     0) and the mass flux through the interface is 0, so the wet cell's fluctuation carries
     its whole f(q)_h = hu (A^-ΔQ_h = 0 - hu beside a dry right cell, A^+ΔQ_h = hu - 0 beside
-    a dry left one): exact up to one rounding, 1e-14 relative. b < h* (step 0.99): not a
-    wall, water spills onto the step: the dry cell's depth change (-A^+ΔQ_h on the right,
+    a dry left one): exact up to one rounding, 1e-14 relative. b < b_w + h* (step 0.99):
+    not a wall, water spills onto the step: the dry cell's depth change (-A^+ΔQ_h on the right,
     -A^-ΔQ_h on the left, per Δt/Δx) is > 0. The states flow away from the dry cell, where
     the Einfeldt speed of the wall problem is |u| + c. Kills, in ``common.py wall_ahead``
     (run 6): ``u = hu / h -> hu * h`` (line 117), ``sign * u -> sign / u`` and ``sign * u + c
     -> sign * u - c`` (line 118), which move the predicted h* by 1.3-7.4 % (values at
-    WALL_STATES), across one of the bed heights 0.99 h*, 1.01 h*.
+    WALL_STATES), across one of the two bed heights; and ``h* + b_w -> h* - b_w`` (line 119;
+    b_w != 0 here), which makes both walls. ``h_wet <= tol: return False -> True`` (line
+    115) cannot change a result: both callers (augmented_interface, fwave_interface)
+    return before it when both sides are dry.
     """
     g = 9.81
     h, hu = state
     h_star = _wall_problem_middle_depth(h, hu, g)
     wet = np.array([[h], [hu]])
     dry = np.zeros((2, 1))
-    bed = np.array([[step * h_star]])
-    flat = np.zeros((1, 1))
+    flat = np.array([[0.3]])  # the wet cell's bed
+    bed = flat + step * h_star
     solver = riemann_solvers.get(name)(g=g)
     if dry_side == "right":
         _, _, into_wet, into_dry = solver.solve(wet, dry, flat, bed)

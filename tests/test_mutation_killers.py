@@ -563,3 +563,31 @@ def test_withdrawal_cascades_to_a_neighbour_on_the_left_already_passed():
     np.testing.assert_allclose(q[0, 2:6], [0.975, 0.01, 0.025, 0.95], rtol=0, atol=1e-15)
     assert count == 3
     assert q.sum() == pytest.approx(before, rel=1e-15)
+
+
+# --- the bound of the steady depth jump (shallow_water/common.py bounded_depth_jump) ---------
+
+@pytest.mark.validation
+@pytest.mark.parametrize(("s1", "s2", "dd_h", "zero_speed"), [
+    (2.0, 5.0, 10.0, 2.0),      # both waves right-going: δh <= h_hll (s2 - s1)/s1 binds
+    (-5.0, -2.0, -10.0, -2.0),  # both left-going: δh >= h_hll (s2 - s1)/s2 binds
+    (-2.0, 3.0, 10.0, 3.0),     # transonic, δh too large: the 2-side bound
+    (-2.0, 3.0, -10.0, -2.0),   # transonic, δh too negative: the 1-side bound
+])
+def test_bounded_depth_jump_stops_where_a_middle_depth_reaches_zero(s1, s2, dd_h, zero_speed):
+    """George (2008, §4.3): decomposing (Δh - δh, Δ(hu)) on (1, s_1), (1, s_2) gives the
+    middle depths h_hll - s_k δh/(s_2 - s_1), k = 1, 2; δh is bounded so that those of the
+    waves' sides stay >= 0. Here δh is far outside, so the result must be the δh at which
+    the middle depth of speed ``zero_speed`` is 0, and a δh inside the bounds (0.1 h_hll)
+    must come back unchanged (h_l = h_r = 1 do not bind). Reference: that depth written here,
+    h_hll - s δh/(s_2 - s_1) = 0; tolerance 1e-14 absolute (O(1) numbers, 3 roundings).
+    Kills ``common.py bounded_depth_jump: h_hll * width / s1 -> h_hll * width * s1`` (run 6,
+    line 235, the case s_1 > 0): the mutant's bound (s_2 - s_1) s_1 h_hll = 6 is above the
+    true 1.5, so δh = 6 leaves the middle depth at -3.
+    """
+    from clawlike.riemann.shallow_water.common import bounded_depth_jump
+
+    h_hll = 1.0
+    got = bounded_depth_jump(dd_h, h_hll, s1, s2, 1.0, 1.0)
+    assert h_hll - zero_speed * got / (s2 - s1) == pytest.approx(0.0, abs=1e-14)
+    assert bounded_depth_jump(0.1 * h_hll, h_hll, s1, s2, 1.0, 1.0) == 0.1 * h_hll

@@ -591,3 +591,32 @@ def test_bounded_depth_jump_stops_where_a_middle_depth_reaches_zero(s1, s2, dd_h
     got = bounded_depth_jump(dd_h, h_hll, s1, s2, 1.0, 1.0)
     assert h_hll - zero_speed * got / (s2 - s1) == pytest.approx(0.0, abs=1e-14)
     assert bounded_depth_jump(0.1 * h_hll, h_hll, s1, s2, 1.0, 1.0) == 0.1 * h_hll
+
+
+@pytest.mark.validation
+@pytest.mark.parametrize("state", [(1.0, 0.3), (2.0, -1.0)])
+@pytest.mark.parametrize("dry_side", ["right", "left"])
+def test_augmented_speeds_of_a_dam_break_onto_a_dry_bed_are_ritters(state, dry_side):
+    """Wet (h, hu) beside a dry cell, flat bed: the exact solution is one rarefaction from
+    the head speed u - c to the dry front u + 2c (dry on the right; Ritter 1892, Stoker
+    1957; mirror image u - 2c, u + c with the dry cell on the left). George's solver takes
+    s_1 = min(Einfeldt, s_2m), s_2 = max(Einfeldt, s_1m) and with a dry side both middle
+    speeds are the front speed: its speeds are exactly the head and the front. Tolerance
+    1e-14 relative (u ∓ c in two roundings). Kills ``augmented.py middle_state_speeds: u_r +
+    u_l - 2 c_r + 2 c_l -> ... - 2 c_l`` (run 6, line 49): with the right side dry (u_r = c_r
+    = 0) the mutant's front speed u_l - 2 c_l is below the head and becomes s_1; with the
+    left side dry the two agree (c_l = 0), hence both sides here.
+    """
+    g = 9.81
+    h, hu = state
+    u, c = hu / h, math.sqrt(g * h)
+    zero = np.zeros((1, 1))
+    dry = np.zeros((2, 1))
+    solver = riemann_solvers.get("augmented")(g=g)
+    if dry_side == "right":
+        speeds = solver.solve(np.array([[h], [hu]]), dry, zero, zero)[1]
+        want = [u - c, u + 2.0 * c]
+    else:
+        speeds = solver.solve(dry, np.array([[h], [hu]]), zero, zero)[1]
+        want = [u - 2.0 * c, u + c]
+    np.testing.assert_allclose(speeds[:, 0], want, rtol=1e-14)

@@ -344,3 +344,279 @@ def test_bed_source_time_term_changes_only_the_windows_updated_cells():
     np.testing.assert_array_equal(q[:, outside], before[:, outside])
     np.testing.assert_array_equal(q[0], before[0])
     assert np.all(q[1, inside] != before[1, inside])  # the term acts where it should
+
+
+# --- the Euler Roe solver's Harten-Hyman entropy fix (euler_kernels.py _roe_interface) -------
+
+def _euler_roe_by_hand(q_l, q_r, gamma):
+    """Roe speeds and waves of the Euler equations, Toro (2009) §11.3.3, eqs. (11.60)-(11.70):
+    Roe averages with weights √ρ, then α̃_2 from the energy jump, α̃_1 from the momentum jump,
+    α̃_3 = Δρ - α̃_1 - α̃_2 (the kernel takes α̃_3 first and α̃_1 last)."""
+    def primitive(q):
+        rho, m, energy = q
+        u = m / rho
+        p = (gamma - 1.0) * (energy - 0.5 * rho * u * u)
+        return rho, u, p, (energy + p) / rho
+
+    rho_l, u_l, p_l, h_l = primitive(q_l)
+    rho_r, u_r, p_r, h_r = primitive(q_r)
+    w_l, w_r = math.sqrt(rho_l), math.sqrt(rho_r)
+    u = (w_l * u_l + w_r * u_r) / (w_l + w_r)
+    h = (w_l * h_l + w_r * h_r) / (w_l + w_r)
+    a = math.sqrt((gamma - 1.0) * (h - 0.5 * u * u))
+    d = np.asarray(q_r) - np.asarray(q_l)
+    alpha_2 = (gamma - 1.0) / (a * a) * (d[0] * (h - u * u) + u * d[1] - d[2])
+    alpha_1 = (d[0] * (u + a) - d[1] - a * alpha_2) / (2.0 * a)
+    alpha_3 = d[0] - alpha_1 - alpha_2
+    eigenvectors = [np.array([1.0, u - a, h - u * a]), np.array([1.0, u, 0.5 * u * u]),
+                    np.array([1.0, u + a, h + u * a])]
+    waves = [al * r for al, r in zip((alpha_1, alpha_2, alpha_3), eigenvectors, strict=True)]
+    return (u - a, u, u + a), waves
+
+
+def _sound_speed(q, gamma):
+    rho, m, energy = q
+    return math.sqrt(gamma * (gamma - 1.0) * (energy - 0.5 * m * m / rho) / rho)
+
+
+def _conserved(rho, u, p, gamma):
+    return (rho, rho * u, p / (gamma - 1.0) + 0.5 * rho * u * u)
+
+
+@pytest.mark.validation
+def test_euler_roe_entropy_fix_splits_a_transonic_3_rarefaction_by_harten_hyman():
+    """A pure 3-rarefaction, transonic: q_l on the 3-integral curve through q_r (isentropic,
+    u - 2c/(γ-1) constant; Toro 2009 §4.3) with c_l = 0.8 c_r, so u_l + c_l < 0 < u_r + c_r.
+
+    Reference, written here: Roe's waves (Toro 2009 §11.3.3) and Harten & Hyman's (1983)
+    split of the 3-wave (LeVeque 2002 §15.3.5): with λ_l = u + c of the Roe state
+    q_r - W_3 and λ_r = u_r + c_r, if λ_l < 0 < λ_r then A^-ΔQ = Σ_{p<3} min(s_p, 0) W_p +
+    β λ_l W_3 and A^+ΔQ = Σ_{p<3} max(s_p, 0) W_p + (1 - β) λ_r W_3, β = (λ_r - ŝ_3)/(λ_r -
+    λ_l). Tolerance 1e-13 relative to |ΔQ|: the same formulas in another order of
+    operations, O(1) numbers, round-off. Kills ``euler_kernels.py _roe_interface: u_r + c_r
+    -> u_r - c_r`` (run 6, line 117): here u_r - c_r < 0, so the mutant takes the 3-wave as
+    not transonic and gives A^+ΔQ its full ŝ_3 W_3 (ŝ_3 = 0.70 > 0) and A^-ΔQ none of it,
+    where the split puts β λ_l W_3 (λ_l = -0.19) into A^-ΔQ.
+    """
+    gamma = 1.4
+    rho_r, u_r, p_r = 1.0, 0.0, 1.0
+    c_r = math.sqrt(gamma * p_r / rho_r)
+    c_l = 0.8 * c_r
+    u_l = u_r - 2.0 * (c_r - c_l) / (gamma - 1.0)
+    rho_l = rho_r * (c_l / c_r) ** (2.0 / (gamma - 1.0))  # isentropic: c² ∝ ρ^(γ-1)
+    p_l = p_r * (rho_l / rho_r) ** gamma
+    q_l, q_r = _conserved(rho_l, u_l, p_l, gamma), _conserved(rho_r, u_r, p_r, gamma)
+    speeds, waves = _euler_roe_by_hand(q_l, q_r, gamma)
+    lam_l = (q_r[1] - waves[2][1]) / (q_r[0] - waves[2][0]) + _sound_speed(
+        np.asarray(q_r) - waves[2], gamma)
+    lam_r = u_r + c_r
+    assert lam_l < 0.0 < lam_r  # transonic
+    assert u_r - c_r < 0.0  # where the mutant's test lam_l < u_r - c_r fails
+    beta = (lam_r - speeds[2]) / (lam_r - lam_l)
+    s_1, s_2, s_3 = speeds
+    w_1, w_2, w_3 = waves
+    want_m = min(s_1, 0.0) * w_1 + min(s_2, 0.0) * w_2 + beta * lam_l * w_3
+    want_p = max(s_1, 0.0) * w_1 + max(s_2, 0.0) * w_2 + (1.0 - beta) * lam_r * w_3
+    np.testing.assert_allclose(want_m + want_p, s_1 * w_1 + s_2 * w_2 + s_3 * w_3,
+                               rtol=1e-13, atol=1e-13)  # the split keeps A ΔQ
+    solver = riemann_solvers.get("euler-roe")(gamma=gamma, entropy_fix=True)
+    no_aux = np.zeros((0, 1))
+    _, got_speeds, amdq, apdq = solver.solve(np.array(q_l)[:, None], np.array(q_r)[:, None],
+                                             no_aux, no_aux)
+    scale = 1e-13 * np.abs(np.asarray(q_r) - np.asarray(q_l)).max()
+    np.testing.assert_allclose(got_speeds[:, 0], speeds, rtol=0, atol=scale)
+    np.testing.assert_allclose(amdq[:, 0], want_m, rtol=0, atol=scale)
+    np.testing.assert_allclose(apdq[:, 0], want_p, rtol=0, atol=scale)
+
+
+# --- the wet/dry wall test (shallow_water/common.py wall_ahead) ------------------------------
+
+def _wall_problem_middle_depth(h, hu, g):
+    """HLL middle depth of the wall problem (h, hu) | (h, -hu) (George 2008, §5.2), written
+    here from Toro (2001, §10.3): h* = (s_2 h_r - s_1 h_l - (hu_r - hu_l)) / (s_2 - s_1) with
+    Einfeldt's s_1 = min(u_l - c_l, û - ĉ), s_2 = max(u_r + c_r, û + ĉ); the Roe averages of
+    mirror states are û = 0, ĉ = √(g h)."""
+    u, c = hu / h, math.sqrt(g * h)
+    s_1 = min(u - c, -c)
+    s_2 = max(-u + c, c)
+    return (s_2 * h - s_1 * h - (-hu - hu)) / (s_2 - s_1)
+
+
+# Wet states (h, hu) flowing away from the dry cell (there the Einfeldt speed depends on u),
+# h > 1 and h < 1, so that u -> hu·h moves h* either way, |u| = 0.5, 0.6 != 1 (where
+# sign·u -> sign/u is exact). h* and the mutants' h* / h*: (2, -1): 1.797; hu·h 1.026,
+# sign/u 1.026, sign·u - c (|s| = c while |u| < 2c) 0.987; (0.5, -0.3): 0.3934; 0.948, 1.074,
+# 0.927. Each is outside the ±1 % band around h* probed below.
+WALL_STATES = [(2.0, -1.0), (0.5, -0.3)]
+
+
+@pytest.mark.validation
+@pytest.mark.parametrize("name", ["augmented", "fwave"])
+@pytest.mark.parametrize("state", WALL_STATES)
+@pytest.mark.parametrize("dry_side", ["right", "left"])
+@pytest.mark.parametrize("step", [0.99, 1.01])
+def test_dry_cell_is_a_wall_exactly_when_its_bed_is_above_the_wall_problems_middle_surface(
+        name, state, dry_side, step):
+    """A wet cell (bed b_w = 0.3) beside a dry one with bed b = b_w + step · h*, h* the HLL
+    middle depth of the wall problem computed here (George 2008 §5.2;
+    :func:`_wall_problem_middle_depth`): the test is h* + b_w < b.
+
+    b > b_w + h* (step 1.01): a wall. Then no water enters the dry cell (its fluctuation is exactly
+    0) and the mass flux through the interface is 0, so the wet cell's fluctuation carries
+    its whole f(q)_h = hu (A^-ΔQ_h = 0 - hu beside a dry right cell, A^+ΔQ_h = hu - 0 beside
+    a dry left one): exact up to one rounding, 1e-14 relative. b < b_w + h* (step 0.99):
+    not a wall, water spills onto the step: the dry cell's depth change (-A^+ΔQ_h on the right,
+    -A^-ΔQ_h on the left, per Δt/Δx) is > 0. The states flow away from the dry cell, where
+    the Einfeldt speed of the wall problem is |u| + c. Kills, in ``common.py wall_ahead``
+    (run 6): ``u = hu / h -> hu * h`` (line 117), ``sign * u -> sign / u`` and ``sign * u + c
+    -> sign * u - c`` (line 118), which move the predicted h* by 1.3-7.4 % (values at
+    WALL_STATES), across one of the two bed heights; and ``h* + b_w -> h* - b_w`` (line 119;
+    b_w != 0 here), which makes both walls. ``h_wet <= tol: return False -> True`` (line
+    115) cannot change a result: both callers (augmented_interface, fwave_interface)
+    return before it when both sides are dry.
+    """
+    g = 9.81
+    h, hu = state
+    h_star = _wall_problem_middle_depth(h, hu, g)
+    wet = np.array([[h], [hu]])
+    dry = np.zeros((2, 1))
+    flat = np.array([[0.3]])  # the wet cell's bed
+    bed = flat + step * h_star
+    solver = riemann_solvers.get(name)(g=g)
+    if dry_side == "right":
+        _, _, into_wet, into_dry = solver.solve(wet, dry, flat, bed)
+        wall_flux = 0.0 - hu
+    else:  # the mirror image: the wet state moves right, away from the dry left cell
+        wet[1] = -hu
+        _, _, into_dry, into_wet = solver.solve(dry, wet, bed, flat)
+        wall_flux = -hu - 0.0
+    if step > 1.0:
+        np.testing.assert_array_equal(into_dry[:, 0], 0.0)
+        assert into_wet[0, 0] == pytest.approx(wall_flux, rel=1e-14)
+    else:
+        assert -into_dry[0, 0] > 0.0
+
+
+# --- wavestep.py: the generic update with two equations and three waves; the withdrawal loop --
+
+def _phi_mc(theta):
+    """Monotonized centred limiter φ(θ) = max(0, min((1 + θ)/2, 2, 2θ)) (van Leer 1977;
+    LeVeque 2002, §6.9)."""
+    return max(0.0, min(0.5 * (1.0 + theta), 2.0, 2.0 * theta))
+
+
+@pytest.mark.validation
+def test_second_order_update_of_two_equations_with_three_waves_is_leveques(rng):
+    """Two equations, three waves per interface (allowed: ``num_waves`` is the solver's own,
+    e.g. GeoClaw's augmented solver has three for shallow water), MC limiter, Δt/Δx = 0.5.
+
+    Reference, written here: LeVeque (2002) eqs. (6.59)-(6.61), with waves limited as in §9.13:
+    Q_i -= ν (A^+ΔQ_{i-1/2} + A^-ΔQ_{i+1/2}) + ν (F̃_{i+1/2} - F̃_{i-1/2}), F̃ = ½ Σ_p |s_p|
+    (1 - ν |s_p|) φ(θ_p) W_p, θ_p = W_p,I · W_p / |W_p|² with I the upwind interface, and
+    A^∓ΔQ = Σ_p s_p^∓ W_p. Tolerance 1e-13 absolute: O(1) values, some 50 rounded
+    operations. Kills ``wavestep.py update_compiled: num_waves == 2 -> != 2`` (line 101,
+    old run at the earlier wavestep): the mutant sends this system to the unrolled 2×2
+    path, which reads waves 0 and 1 only and drops the third wave's correction flux.
+    """
+    m, num_eqn, num_waves, nu = 12, 2, 3, 0.5
+    waves = np.asfortranarray(rng.uniform(-0.5, 0.5, (num_eqn, num_waves, m - 1)))
+    speeds = np.asfortranarray(rng.choice([-1.0, 1.0], (num_waves, m - 1))
+                               * rng.uniform(0.2, 1.5, (num_waves, m - 1)))
+    amdq = np.asfortranarray(np.einsum("pj,kpj->kj", np.minimum(speeds, 0.0), waves))
+    apdq = np.asfortranarray(np.einsum("pj,kpj->kj", np.maximum(speeds, 0.0), waves))
+    q0 = rng.uniform(1.0, 2.0, (num_eqn, m))
+    flux = np.zeros((num_eqn, m - 1))
+    for j in range(1, m - 2):  # interfaces of the updated cells 2 .. m-3
+        for p in range(num_waves):
+            w, s = waves[:, p, j], speeds[p, j]
+            upwind = waves[:, p, j - 1 if s > 0.0 else j + 1]
+            phi = _phi_mc(float(upwind @ w) / float(w @ w))
+            flux[:, j] += 0.5 * abs(s) * (1.0 - nu * abs(s)) * phi * w
+    want = q0.copy()
+    for i in range(2, m - 2):
+        want[:, i] -= nu * (apdq[:, i - 1] + amdq[:, i]) + nu * (flux[:, i] - flux[:, i - 1])
+    q = np.asfortranarray(q0.copy())
+    assert update_compiled(q, waves, speeds, amdq, apdq, nu, True, 4, False, -1)
+    np.testing.assert_allclose(q, want, rtol=0, atol=1e-13)
+
+
+@pytest.mark.validation
+def test_withdrawal_cascades_to_a_neighbour_on_the_left_already_passed():
+    """withdraw_corrections repeats its pass "while withdrawing makes a neighbour negative"
+    (its Notes), also for a neighbour on the left, which the pass has already left behind.
+
+    One scalar wave per interface, s = 2, Δt/Δx = 1/4, φ = 1 (no limiter): F̃_j = ½ |s|
+    (1 - Δt/Δx |s|) W_j = 0.5 W_j (LeVeque 2002, eq. 6.59); withdrawing F̃_j adds Δt/Δx F̃_j
+    to cell j and subtracts it from cell j+1 (the conventions of test_wavestep_kernels.py).
+    Cells 2..5 = (1, 0.01, -0.05, 1), W_2 = W_3 = -0.2, W_4 = 0.4 (F̃ = -0.1, -0.1, 0.2).
+    Pass 1, cell 4 < 0: F̃_3 withdrawn, cell 3: 0.01 - 0.025 = -0.015, cell 4: -0.025; F̃_4
+    withdrawn, cell 4: 0.025, cell 5: 0.95. Pass 2, cell 3 < 0: F̃_2 withdrawn, cell 2: 0.975,
+    cell 3: 0.01. Three interfaces, every cell >= 0, the sum kept. Exact up to the rounding
+    of a few sums of O(1) numbers: 1e-15 absolute. Kills ``wavestep.py withdraw_corrections:
+    changed = True -> False`` (line 192): one pass only, cell 3 left at -0.015 and 2 withdrawn.
+    """
+    from test_wavestep_kernels import arrays, withdraw
+
+    q, waves, speeds = arrays([1.0, 0.01, -0.05, 1.0], [0, 0, -0.2, -0.2, 0.4, 0, 0])
+    before = q.sum()
+    count = withdraw(q, waves, speeds, fwave=False)
+    np.testing.assert_allclose(q[0, 2:6], [0.975, 0.01, 0.025, 0.95], rtol=0, atol=1e-15)
+    assert count == 3
+    assert q.sum() == pytest.approx(before, rel=1e-15)
+
+
+# --- the bound of the steady depth jump (shallow_water/common.py bounded_depth_jump) ---------
+
+@pytest.mark.validation
+@pytest.mark.parametrize(("s1", "s2", "dd_h", "zero_speed"), [
+    (2.0, 5.0, 10.0, 2.0),      # both waves right-going: δh <= h_hll (s2 - s1)/s1 binds
+    (-5.0, -2.0, -10.0, -2.0),  # both left-going: δh >= h_hll (s2 - s1)/s2 binds
+    (-2.0, 3.0, 10.0, 3.0),     # transonic, δh too large: the 2-side bound
+    (-2.0, 3.0, -10.0, -2.0),   # transonic, δh too negative: the 1-side bound
+])
+def test_bounded_depth_jump_stops_where_a_middle_depth_reaches_zero(s1, s2, dd_h, zero_speed):
+    """George (2008, §4.3): decomposing (Δh - δh, Δ(hu)) on (1, s_1), (1, s_2) gives the
+    middle depths h_hll - s_k δh/(s_2 - s_1), k = 1, 2; δh is bounded so that those of the
+    waves' sides stay >= 0. Here δh is far outside, so the result must be the δh at which
+    the middle depth of speed ``zero_speed`` is 0, and a δh inside the bounds (0.1 h_hll)
+    must come back unchanged (h_l = h_r = 1 do not bind). Reference: that depth written here,
+    h_hll - s δh/(s_2 - s_1) = 0; tolerance 1e-14 absolute (O(1) numbers, 3 roundings).
+    Kills ``common.py bounded_depth_jump: h_hll * width / s1 -> h_hll * width * s1`` (run 6,
+    line 235, the case s_1 > 0): the mutant's bound (s_2 - s_1) s_1 h_hll = 6 is above the
+    true 1.5, so δh = 6 leaves the middle depth at -3.
+    """
+    from clawlike.riemann.shallow_water.common import bounded_depth_jump
+
+    h_hll = 1.0
+    got = bounded_depth_jump(dd_h, h_hll, s1, s2, 1.0, 1.0)
+    assert h_hll - zero_speed * got / (s2 - s1) == pytest.approx(0.0, abs=1e-14)
+    assert bounded_depth_jump(0.1 * h_hll, h_hll, s1, s2, 1.0, 1.0) == 0.1 * h_hll
+
+
+@pytest.mark.validation
+@pytest.mark.parametrize("state", [(1.0, 0.3), (2.0, -1.0)])
+@pytest.mark.parametrize("dry_side", ["right", "left"])
+def test_augmented_speeds_of_a_dam_break_onto_a_dry_bed_are_ritters(state, dry_side):
+    """Wet (h, hu) beside a dry cell, flat bed: the exact solution is one rarefaction from
+    the head speed u - c to the dry front u + 2c (dry on the right; Ritter 1892, Stoker
+    1957; mirror image u - 2c, u + c with the dry cell on the left). George's solver takes
+    s_1 = min(Einfeldt, s_2m), s_2 = max(Einfeldt, s_1m) and with a dry side both middle
+    speeds are the front speed: its speeds are exactly the head and the front. Tolerance
+    1e-14 relative (u ∓ c in two roundings). Kills ``augmented.py middle_state_speeds: u_r +
+    u_l - 2 c_r + 2 c_l -> ... - 2 c_l`` (run 6, line 49): with the right side dry (u_r = c_r
+    = 0) the mutant's front speed u_l - 2 c_l is below the head and becomes s_1; with the
+    left side dry the two agree (c_l = 0), hence both sides here.
+    """
+    g = 9.81
+    h, hu = state
+    u, c = hu / h, math.sqrt(g * h)
+    zero = np.zeros((1, 1))
+    dry = np.zeros((2, 1))
+    solver = riemann_solvers.get("augmented")(g=g)
+    if dry_side == "right":
+        speeds = solver.solve(np.array([[h], [hu]]), dry, zero, zero)[1]
+        want = [u - c, u + 2.0 * c]
+    else:
+        speeds = solver.solve(dry, np.array([[h], [hu]]), zero, zero)[1]
+        want = [u - 2.0 * c, u + c]
+    np.testing.assert_allclose(speeds[:, 0], want, rtol=1e-14)

@@ -176,6 +176,8 @@ def test_double_rarefaction_to_vacuum(solver, order):
         sim, result = simulate("shallow-riemann", nx=nx, solver=solver, order=order, **VACUUM)
         assert result.frames_q[:, 0].min() >= -DRY_TOLERANCE
         outflow = 2 * 1.0 * 3.0 * result.times  # h u through each end while the states hold
+        # conservation: the budget is exact; rtol 1e-12 is the round-off of summing the cells'
+        # masses and the steps' boundary fluxes (a few hundred terms of size 1)
         np.testing.assert_allclose(mass(result), mass(result)[0] - outflow, rtol=1e-12)
         errors.append(relative_l1(sim, result))
     assert errors[1] < errors[0]

@@ -116,7 +116,8 @@ def test_a_negative_depth_stops_the_run_naming_time_cell_and_values():
     message = str(info.value)
     assert "negative depth" in message and f"t={sim.t:.9g} s" in message
     cell = int(message.split("cell ")[1].split(" ")[0])
-    # the guard's threshold: below -dry_tolerance (1e-6 m for dam-break), timeloop/guards.py
+    # the guard's threshold, exact by its definition: below -dry_tolerance (1e-6 m for
+    # dam-break), timeloop/guards.py
     assert sim.q[0, cell] < -1e-6 and f"h={sim.q[0, cell]:.6g}" in message
 
 

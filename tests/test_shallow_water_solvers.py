@@ -146,7 +146,11 @@ def test_augmented_keeps_bernoulli_steady_flow(bed_step):
 
 @pytest.mark.parametrize("name", WITH_BED)
 def test_lake_at_rest_with_dry_island_run(name):
-    """A whole second-order run of the lake at rest with a dry island stays at rest."""
+    """A whole second-order run of the lake at rest with a dry island stays at rest.
+
+    A lake at rest is its own exact solution and the solvers in WITH_BED are well balanced,
+    so the fluctuations cancel to round-off: 1e-12 bounds the round-off of a 100-cell run of
+    0.5 s (depths and momenta of size 1, a few hundred steps), as in test_numerics.py."""
     result = clawlike.run("lake-at-rest", solver=name, dry_island=True, nx=100, order=2,
                           t_final=0.5, frames=1)
     assert np.max(np.abs(result.q[1])) <= 1e-12
@@ -321,6 +325,9 @@ def test_a_bed_step_leaves_augmented_without_the_sonic_flux():
     q_l, q_r = (left[0], left[0] * left[1]), (right[0], right[0] * right[1])
     h_s, u_s = sonic_point(*left, 1)
     _, _, amdq, _ = one_interface("augmented", q_l, q_r, (0.0, -0.01))
+    # measured at 683396b: the mass fluctuation is 1.400 over the step against the flat-bed
+    # f(q_s) - f(q_l) = 0.668 (Toro 2001 §5.3), 0.73 apart; 1e-3 separates the two with a wide
+    # margin on either side (round-off is ~1e-16)
     assert abs(amdq[0, 0] - (h_s * u_s - q_l[1])) > 1e-3
 
 

@@ -83,17 +83,18 @@ def _hydrostatic_hll_kernel(q_l, q_r, aux_l, aux_r, params, waves, speeds, amdq,
 def _window_rows(q, aux, g, tol):
     """Per-cell and per-interface quantities of a window, one per row, in vectorised loops.
 
-    Rows of the returned (9, m) array: h, hu, u, √max(h, 0), √(g max(h, 0)) of cell i
+    Rows of the returned (10, m) array: h, hu, u, √max(h, 0), √(g max(h, 0)) of cell i
     (:func:`cell_quantities`), then of interface i+1/2 (entry m-1 unused) h_l*, h_r*
     (:func:`hydrostatic_depths`) and √h*, √(g h*) of the one side whose depth the
-    reconstruction may have changed: the left unless h_l* = h_l > 0 (:func:`roots`). The
+    reconstruction may have changed: the left unless h_l* = h_l > 0 (:func:`roots`); last
+    the bed b of cell i, so that the solve's flat-bed test reads it contiguously. The
     state is first copied out of its interleaved layout, which keeps LLVM from
     vectorising a loop that reads it.
     """
     m = q.shape[1]
-    rows = np.empty((9, m))
+    rows = np.empty((10, m))
     h, hu, u, root, c = rows[0], rows[1], rows[2], rows[3], rows[4]
-    bed = np.empty(m)
+    bed = rows[9]
     for i in range(m):
         h[i] = q[DEPTH, i]
         hu[i] = q[MOMENTUM, i]
@@ -127,7 +128,7 @@ def _hydrostatic_hll_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
     g, tol = gravity_and_tolerance(params)
     rows = _window_rows(q, aux, g, tol)
     h, hu, u, root, c = rows[0], rows[1], rows[2], rows[3], rows[4]
-    hstar_l, hstar_r, star_root, star_c = rows[5], rows[6], rows[7], rows[8]
+    hstar_l, hstar_r, star_root, star_c, bed = rows[5], rows[6], rows[7], rows[8], rows[9]
     smax = 0.0
     nan_seen = False
     for i in range(q.shape[1] - 1):
@@ -146,7 +147,7 @@ def _hydrostatic_hll_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
             root_r, c_r = roots(hstar_r[i], g)
         out = hydrostatic_interface(h_l, hu[i], u[i], hstar_l[i], root_l, c_l, h_r, hu[i + 1],
                                     u[i + 1], hstar_r[i], root_r, c_r,
-                                    aux[BED, i] == aux[BED, i + 1], g, tol)
+                                    bed[i] == bed[i + 1], g, tol)
         store_two_waves(out, i, waves, speeds, amdq, apdq)
         smax, nan_seen = max_speed(smax, nan_seen, out[4], out[5])
     return np.nan if nan_seen else smax

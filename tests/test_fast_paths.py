@@ -7,6 +7,7 @@ import pytest
 
 from clawlike.boundaries import Extrapolation, Periodic, Wall, fill_compiled
 from clawlike.registry import riemann_solvers
+from clawlike.riemann.shallow_water.common import sonic_state
 
 WINDOWED = [name for name, cls in riemann_solvers.items() if cls().window_kernel() is not None]
 
@@ -21,11 +22,24 @@ def random_window(rng, num_eqn, num_aux, m, dry=False):
     return q, aux
 
 
+def piecewise_flat(rng, aux):
+    """Runs of 1-20 cells of equal bed (aux row 0) with steps between them."""
+    m = aux.shape[1]
+    edges = np.cumsum(rng.integers(1, 21, m))
+    run = np.searchsorted(edges[edges < m], np.arange(m), side="right")
+    aux[0] = rng.uniform(0.0, 0.5, run.max() + 1)[run]
+
+
 @pytest.mark.parametrize("name", WINDOWED)
 @pytest.mark.parametrize("dry", [False, True])
-def test_window_kernel_equals_interface_kernel(name, dry, rng):
+@pytest.mark.parametrize("bed", ["varying", "piecewise-flat"])
+def test_window_kernel_equals_interface_kernel(name, dry, bed, rng):
+    """Random states; on a piecewise-flat bed the kernels' flat-bed branches (hydrostatic-hll's
+    sonic pass) run too, beside its bed steps."""
     solver = riemann_solvers.get(name)()
     q, aux = random_window(rng, solver.num_eqn, solver.num_aux, 257, dry)
+    if bed == "piecewise-flat" and solver.num_aux > 0:
+        piecewise_flat(rng, aux)
     n = q.shape[1] - 1
     out_a = [np.zeros((solver.num_eqn, solver.num_waves, n)), np.zeros((solver.num_waves, n)),
              np.zeros((solver.num_eqn, n)), np.zeros((solver.num_eqn, n))]
@@ -37,6 +51,20 @@ def test_window_kernel_equals_interface_kernel(name, dry, rng):
     for a, b in zip(out_a, out_b, strict=True):
         np.testing.assert_array_equal(a, b)
     assert smax == np.abs(out_a[1]).max()
+    if bed == "piecewise-flat" and name == "hydrostatic-hll":
+        assert sonic_interfaces(q, aux, solver.g) > 0  # the sonic pass was exercised
+
+
+def sonic_interfaces(q, aux, g):
+    """Interfaces of equal bed where :func:`sonic_state` finds a transonic rarefaction."""
+    h, hu = q
+    u = np.where(h > 0.0, hu / np.where(h > 0.0, h, 1.0), 0.0)
+    c = np.sqrt(g * np.maximum(h, 0.0))
+    return sum(
+        aux[0, i] == aux[0, i + 1]
+        and sonic_state.py_func(u[i], c[i], u[i + 1], c[i + 1], h[i] <= 0, h[i + 1] <= 0, g)[0]
+        for i in range(h.size - 1)
+    )
 
 
 @pytest.mark.parametrize("boundary", [Extrapolation(), Wall(reflect=(1,)), Periodic()])

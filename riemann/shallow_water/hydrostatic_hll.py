@@ -26,6 +26,7 @@ from clawlike.riemann.shallow_water.common import (
     gravity_and_tolerance,
     roots,
     sonic_fluctuations,
+    sonic_split,
 )
 from clawlike.riemann.shallow_water.hlle import hll_interface
 
@@ -116,8 +117,9 @@ def _window_rows(q, aux, g, tol):
 def _hydrostatic_hll_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
     """:func:`_hydrostatic_hll_kernel` on interfaces i+1/2 of a window (cells i, i+1).
 
-    Returns max|s| (NaN if a speed is NaN). Both kernels call
-    :func:`hydrostatic_interface`, so the results are identical. Each cell's u, √h
+    Returns max|s| (NaN if a speed is NaN). The HLL solves are those of
+    :func:`hydrostatic_interface`, whose flat-bed sonic part runs after them in
+    :func:`_flat_bed_sonic_pass`, so the results are identical. Each cell's u, √h
     and √(g h) (:func:`cell_quantities`) are computed once and used on both of its
     interfaces wherever the reconstruction leaves its depth unchanged
     (h* = h > 0, i.e. that side is the higher bed or the bed is flat);
@@ -128,7 +130,7 @@ def _hydrostatic_hll_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
     g, tol = gravity_and_tolerance(params)
     rows = _window_rows(q, aux, g, tol)
     h, hu, u, root, c = rows[0], rows[1], rows[2], rows[3], rows[4]
-    hstar_l, hstar_r, star_root, star_c, bed = rows[5], rows[6], rows[7], rows[8], rows[9]
+    hstar_l, hstar_r, star_root, star_c = rows[5], rows[6], rows[7], rows[8]
     smax = 0.0
     nan_seen = False
     for i in range(q.shape[1] - 1):
@@ -145,12 +147,38 @@ def _hydrostatic_hll_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
             root_r, c_r = star_root[i], star_c[i]
         else:  # both sides reconstructed (a dry side): rare
             root_r, c_r = roots(hstar_r[i], g)
-        out = hydrostatic_interface(h_l, hu[i], u[i], hstar_l[i], root_l, c_l, h_r, hu[i + 1],
-                                    u[i + 1], hstar_r[i], root_r, c_r,
-                                    bed[i] == bed[i + 1], g, tol)
+        out = hll_interface(h_l, hu[i], u[i], hstar_l[i], root_l, c_l, h_r, hu[i + 1],
+                            u[i + 1], hstar_r[i], root_r, c_r, g, tol)
         store_two_waves(out, i, waves, speeds, amdq, apdq)
         smax, nan_seen = max_speed(smax, nan_seen, out[4], out[5])
+    _flat_bed_sonic_pass(rows, speeds, amdq, apdq, g, tol)
     return np.nan if nan_seen else smax
+
+
+@njit(cache=True, error_model="numpy")
+def _flat_bed_sonic_pass(rows, speeds, amdq, apdq, g, tol):
+    """The flat-bed sonic part of :func:`hydrostatic_interface`, as a pass after the HLL solves.
+
+    On interfaces with b_i = b_{i+1} and s_1 < 0 < s_2 the fluctuations stored by the HLL
+    pass are replaced by Godunov's (:func:`~clawlike.riemann.shallow_water.common.sonic_split`)
+    where a transonic rarefaction is found. On a flat bed h* = max(h, 0), so the cell's u
+    and c of ``rows`` (:func:`_window_rows`) are those :func:`hydrostatic_interface` is given,
+    and the result is the same bit for bit. A separate pass because the branch inside the HLL
+    loop made that loop 2x slower on the flagship (solve 12.8 -> 27.8 µs per step; merged
+    into the returned tuple as before, 21.1; as this pass, 14.5:
+    ``benchmarks/profile_collapse.py``).
+    """
+    h, hu, u, c = rows[0], rows[1], rows[2], rows[4]
+    hstar_l, hstar_r, bed = rows[5], rows[6], rows[9]
+    for i in range(rows.shape[1] - 1):
+        if not (bed[i] == bed[i + 1] and speeds[0, i] < 0.0 < speeds[1, i]):
+            continue
+        found, left_h, left_hu, right_h, right_hu = sonic_split(
+            h[i], hu[i], u[i], c[i], u[i + 1], c[i + 1], hstar_l[i] <= tol, hstar_r[i] <= tol,
+            g, amdq[0, i] + apdq[0, i], amdq[1, i] + apdq[1, i]
+        )
+        if found:
+            amdq[0, i], amdq[1, i], apdq[0, i], apdq[1, i] = left_h, left_hu, right_h, right_hu
 
 
 @njit(cache=True, error_model="numpy")

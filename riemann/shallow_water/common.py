@@ -32,8 +32,7 @@ __all__ = [
     "PARAM_GRAVITY", "PARAM_DRY_TOLERANCE", "PARAM_EXTRA",
     "ShallowWater", "checked_number", "cell_velocity", "roots", "cell_quantities",
     "roe_speeds", "roe_average", "gravity_and_tolerance", "einfeldt_speeds", "einfeldt_bounds",
-    "wall_ahead", "sonic_state", "flux_from", "sonic_fluctuations", "sonic_split",
-    "CRITICAL_TOLERANCE",
+    "wall_ahead", "sonic_state", "flux_from", "sonic_fluctuations", "CRITICAL_TOLERANCE",
     "bounded_depth_jump",
     "fwave_split", "split_fwaves",
 ]
@@ -200,28 +199,12 @@ def sonic_fluctuations(out, h_l, hu_l, u_l, c_l, h_r, u_r, c_r, dry_l, dry_r, g)
     """
     if not (out[4] < 0.0 < out[5]):
         return out
-    found, left_h, left_hu, right_h, right_hu = sonic_split(
-        h_l, hu_l, u_l, c_l, u_r, c_r, dry_l, dry_r, g, out[6] + out[8], out[7] + out[9]
-    )
-    if not found:
-        return out
-    return (out[0], out[1], out[2], out[3], out[4], out[5], left_h, left_hu, right_h, right_hu)
-
-
-@njit(cache=True, error_model="numpy")
-def sonic_split(h_l, hu_l, u_l, c_l, u_r, c_r, dry_l, dry_r, g, total_h, total_hu):
-    """Godunov's split of a total fluctuation (total_h, total_hu) at a transonic rarefaction.
-
-    Returns (found, A^-ΔQ_h, A^-ΔQ_hu, A^+ΔQ_h, A^+ΔQ_hu) with A^-ΔQ = f(q_s) - f(q_l)
-    and A^+ΔQ = total - A^-ΔQ where :func:`sonic_state` finds a sonic state q_s, else
-    (False, 0, 0, 0, 0). The caller checks s_1 < 0 < s_2 first
-    (:func:`sonic_fluctuations`).
-    """
     found, h_s, hu_s = sonic_state(u_l, c_l, u_r, c_r, dry_l, dry_r, g)
     if not found:
-        return False, 0.0, 0.0, 0.0, 0.0
+        return out
     left_h, left_hu = flux_from(h_l, hu_l, u_l, h_s, hu_s, g)
-    return True, left_h, left_hu, total_h - left_h, total_hu - left_hu
+    return (out[0], out[1], out[2], out[3], out[4], out[5], left_h, left_hu,
+            (out[6] + out[8]) - left_h, (out[7] + out[9]) - left_hu)
 
 
 #: Speeds [m/s] below which the bounds of :func:`bounded_depth_jump` treat a speed as zero

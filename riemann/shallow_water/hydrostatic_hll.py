@@ -26,7 +26,6 @@ from clawlike.riemann.shallow_water.common import (
     gravity_and_tolerance,
     roots,
     sonic_fluctuations,
-    sonic_split,
 )
 from clawlike.riemann.shallow_water.hlle import hll_interface
 
@@ -159,26 +158,29 @@ def _hydrostatic_hll_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
 def _flat_bed_sonic_pass(rows, speeds, amdq, apdq, g, tol):
     """The flat-bed sonic part of :func:`hydrostatic_interface`, as a pass after the HLL solves.
 
-    On interfaces with b_i = b_{i+1} and s_1 < 0 < s_2 the fluctuations stored by the HLL
-    pass are replaced by Godunov's (:func:`~clawlike.riemann.shallow_water.common.sonic_split`)
-    where a transonic rarefaction is found. On a flat bed h* = max(h, 0), so the cell's u
-    and c of ``rows`` (:func:`_window_rows`) are those :func:`hydrostatic_interface` is given,
-    and the result is the same bit for bit. A separate pass because the branch inside the HLL
-    loop made that loop 2x slower on the flagship (solve 12.8 -> 27.8 µs per step; merged
-    into the returned tuple as before, 21.1; as this pass, 14.5:
-    ``benchmarks/profile_collapse.py``).
+    On interfaces with b_i = b_{i+1} the fluctuations stored by the HLL pass go through
+    :func:`~clawlike.riemann.shallow_water.common.sonic_fluctuations` (Godunov's where
+    s_1 < 0 < s_2 and a transonic rarefaction is found, else unchanged). On a flat bed
+    h* = max(h, 0), so the cell's u and c of ``rows`` (:func:`_window_rows`) are those
+    :func:`hydrostatic_interface` is given, and the result is the same bit for bit.
+
+    A separate pass because the sonic branch inside the HLL loop slows that loop: solve per
+    flagship step (``benchmarks/profile_collapse.py``, quiet machine, single runs) 12.8 µs
+    without the sonic part, 21.1 with it merged into the returned tuple, 27.8 with an
+    in-place fix in the loop, 14.5-16 as this pass.
     """
     h, hu, u, c = rows[0], rows[1], rows[2], rows[4]
     hstar_l, hstar_r, bed = rows[5], rows[6], rows[9]
     for i in range(rows.shape[1] - 1):
-        if not (bed[i] == bed[i + 1] and speeds[0, i] < 0.0 < speeds[1, i]):
+        if bed[i] != bed[i + 1]:
             continue
-        found, left_h, left_hu, right_h, right_hu = sonic_split(
-            h[i], hu[i], u[i], c[i], u[i + 1], c[i + 1], hstar_l[i] <= tol, hstar_r[i] <= tol,
-            g, amdq[0, i] + apdq[0, i], amdq[1, i] + apdq[1, i]
+        out = sonic_fluctuations(
+            (0.0, 0.0, 0.0, 0.0, speeds[0, i], speeds[1, i], amdq[0, i], amdq[1, i], apdq[0, i],
+             apdq[1, i]),
+            h[i], hu[i], u[i], c[i], h[i + 1], u[i + 1], c[i + 1], hstar_l[i] <= tol,
+            hstar_r[i] <= tol, g,
         )
-        if found:
-            amdq[0, i], amdq[1, i], apdq[0, i], apdq[1, i] = left_h, left_hu, right_h, right_hu
+        amdq[0, i], amdq[1, i], apdq[0, i], apdq[1, i] = out[6], out[7], out[8], out[9]
 
 
 @njit(cache=True, error_model="numpy")

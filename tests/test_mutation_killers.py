@@ -263,6 +263,38 @@ def test_middle_speeds_of_two_shocks_are_one_newton_step_above_both_depths(state
     assert depths == pytest.approx([newton, newton], rel=1e-8)
 
 
+# φ(h_min) > 0: two rarefactions (streams moving apart), at equal and unequal depths and with
+# both signs of u_l + u_r, so that s_1m and s_2m differ from u_l - c_l, u_r + c_r and from ±c_m.
+TWO_RAREFACTIONS = [(1.0, -1.0, 1.5, 2.0), (2.0, -0.5, 2.0, 1.5), (0.7, 0.3, 1.2, 3.1)]
+
+
+@pytest.mark.validation
+@pytest.mark.parametrize("state", TWO_RAREFACTIONS)
+def test_middle_speeds_of_two_rarefactions_are_the_exact_ones(state):
+    """Toro (2001, §10.2 two-rarefaction solution): for φ(h_min) > 0 the middle state is
+    c* = (c_l + c_r)/2 - (u_r - u_l)/4, u* = (u_l + u_r)/2 + c_l - c_r, exact, and George's
+    estimate takes it (speeds s_1m = u* - c*, s_2m = u* + c*). Two references: those closed
+    forms, and h* as the root of φ (Toro's f_K written here, brentq to 1e-15). Tolerance
+    1e-12 relative: round-off of ~10 operations on O(1) numbers, and brentq's 1e-15 on h*
+    moves c* by half that. Kills ``augmented.py middle_state_speeds``: ``f_min > 0`` ->
+    ``<=`` (the state then takes the secant step: other speeds, or a division by
+    h_max - h_min = 0 at equal depths), ``-du`` -> ``du`` in c_m, and the signs of ``2 c_l`` and ``2 c_r`` in the returned speeds (mutation run 6:
+    53:14, 54:31, 55:20, 55:49).
+    """
+    from clawlike.riemann.shallow_water.augmented import middle_state_speeds
+
+    g = 9.81
+    h_l, u_l, h_r, u_r = state
+    assert _phi(min(h_l, h_r), *state, g) > 0.0  # two rarefactions
+    c_l, c_r = math.sqrt(g * h_l), math.sqrt(g * h_r)
+    c_star = 0.5 * (c_l + c_r) - 0.25 * (u_r - u_l)
+    u_star = 0.5 * (u_l + u_r) + c_l - c_r
+    assert c_star > 0.0  # no vacuum in the middle
+    assert c_star * c_star / g == pytest.approx(_exact_middle_depth(*state, g), rel=1e-12)
+    s_1m, s_2m = middle_state_speeds(h_l, u_l, h_r, u_r, g, 1e-10)
+    assert (s_1m, s_2m) == pytest.approx((u_star - c_star, u_star + c_star), rel=1e-12)
+
+
 # --- the bed source's Lax-Wendroff term (after_step.py bed_source_time_term) ----------------
 
 def _wave_over_a_bump(m, g=9.81):

@@ -278,8 +278,8 @@ def test_middle_speeds_of_two_rarefactions_are_the_exact_ones(state):
     1e-12 relative: round-off of ~10 operations on O(1) numbers, and brentq's 1e-15 on h*
     moves c* by half that. Kills ``augmented.py middle_state_speeds``: ``f_min > 0`` ->
     ``<=`` (the state then takes the secant step: other speeds, or a division by
-    h_max - h_min = 0 at equal depths), ``-du`` -> ``du`` in c_m, and the signs of ``2 c_l`` and ``2 c_r`` in the returned speeds (mutation run 6:
-    53:14, 54:31, 55:20, 55:49).
+    h_max - h_min = 0 at equal depths), ``-du`` -> ``du`` in c_m, and the signs of ``2 c_l``
+    and ``2 c_r`` in the returned speeds (mutation run 6: 53:14, 54:31, 55:20, 55:49).
     """
     from clawlike.riemann.shallow_water.augmented import middle_state_speeds
 

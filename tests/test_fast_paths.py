@@ -15,7 +15,10 @@ WINDOWED = [name for name, cls in riemann_solvers.items() if cls().window_kernel
 def random_window(rng, num_eqn, num_aux, m, dry=False):
     q = np.asfortranarray(rng.uniform(0.1, 3.0, (num_eqn, m)))
     if num_eqn == 2:
-        q[1] = q[0] * rng.uniform(-2.0, 2.0, m)
+        # hu drawn apart from h (|u| < 2 m/s at h > 1 m, more on thin layers): with hu = h u,
+        # (hu/h) h == hu in every cell, so a kernel taking h* u for hu would go unseen
+        # (mutation run 7: hydrostatic_hll.py:136:30, h[i + 1] -> h[i - 1] in the window kernel)
+        q[1] = rng.uniform(-2.0, 2.0, m)
         if dry:
             q[:, rng.random(m) < 0.3] = 0.0
     aux = np.asfortranarray(rng.uniform(0.0, 0.5, (num_aux, m)))

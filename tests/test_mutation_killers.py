@@ -652,3 +652,34 @@ def test_augmented_speeds_of_a_dam_break_onto_a_dry_bed_are_ritters(state, dry_s
         speeds = solver.solve(dry, np.array([[h], [hu]]), zero, zero)[1]
         want = [u - 2.0 * c, u + c]
     np.testing.assert_allclose(speeds[:, 0], want, rtol=1e-14)
+
+
+# --- a dry side's momentum in the HLL point solver (shallow_water/hlle.py hll_interface) ------
+
+@pytest.mark.validation
+@pytest.mark.parametrize("dry_side", ["left", "right"])
+def test_hll_waves_carry_a_dry_sides_momentum_as_zero(dry_side):
+    """hlle.py's module docstring: a dry cell's momentum is replaced by 0 (its velocity is 0)
+    and the change is added to the fluctuation on that side. So the two waves sum to the jump
+    of (h, hu) with the dry side's momentum 0, and the fluctuations to f(q_r) - f(q_l) plus
+    the removed momentum (mass row: hu_r - hu_l with the stored hu). References: those two
+    identities, exact up to round-off of a few operations on O(1) numbers (1e-14 absolute).
+    Kills ``hlle.py hll_interface``: ``h_l > tol`` -> ``h_l <= tol`` (48:48) and its mirror
+    (49:48), which keep the dry cell's momentum in the waves (mutation run 3, listed
+    as unreachable in session 4: a dry cell with momentum is reachable through this call).
+    """
+    from clawlike.riemann.shallow_water.common import cell_velocity, roots
+    from clawlike.riemann.shallow_water.hlle import hll_interface
+
+    g, tol = 9.81, 1e-10
+    dry, wet = (0.0, 0.3), (1.0, 0.5)  # a dry cell holding momentum 0.3, a wet one
+    (h_l, hu_l), (h_r, hu_r) = (dry, wet) if dry_side == "left" else (wet, (0.0, -0.3))
+    u_l, u_r = cell_velocity(h_l, hu_l, tol), cell_velocity(h_r, hu_r, tol)
+    (root_l, c_l), (root_r, c_r) = roots(h_l, g), roots(h_r, g)
+    out = hll_interface(h_l, hu_l, u_l, h_l, root_l, c_l, h_r, hu_r, u_r, h_r, root_r, c_r,
+                        g, tol)
+    kept_l = hu_l if h_l > tol else 0.0
+    kept_r = hu_r if h_r > tol else 0.0
+    assert out[0] + out[2] == pytest.approx(h_r - h_l, abs=1e-14)
+    assert out[1] + out[3] == pytest.approx(kept_r - kept_l, abs=1e-14)
+    assert out[6] + out[8] == pytest.approx(hu_r - hu_l, abs=1e-14)

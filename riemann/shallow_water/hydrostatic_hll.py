@@ -164,10 +164,10 @@ def _flat_bed_sonic_pass(rows, speeds, amdq, apdq, g, tol):
     h* = max(h, 0), so the cell's u and c of ``rows`` (:func:`_window_rows`) are those
     :func:`hydrostatic_interface` is given, and the result is the same bit for bit.
 
-    A separate pass because the sonic branch inside the HLL loop slows that loop: solve per
-    flagship step (``benchmarks/profile_collapse.py``, quiet machine, single runs) 12.8 µs
-    without the sonic part, 21.1 with it merged into the returned tuple, 27.8 with an
-    in-place fix in the loop, 14.5-16 as this pass.
+    A separate pass, as the sonic branch slows the HLL loop: window solve per flagship step
+    (``benchmarks/profile_collapse.py``, quiet machine) 20.6-22.0 µs with it merged into the
+    loop's tuple (session 4), 15.1-16.1 as this pass (alternating runs); single runs: 12.8 µs
+    without the sonic part, 27.8 with an in-place fix inside the loop.
     """
     h, hu, u, c = rows[0], rows[1], rows[2], rows[4]
     hstar_l, hstar_r, bed = rows[5], rows[6], rows[9]

@@ -212,6 +212,18 @@ def test_middle_depth_of_a_shock_and_a_rarefaction_is_george_secant_step(state):
     assert estimate == pytest.approx(secant, rel=1e-12)
     exact = _exact_middle_depth(*state, g)
     assert exact <= estimate <= h_max
+    # the middle velocity is on the deep side's rarefaction curve, u + 2c (1-wave) or u - 2c
+    # (2-wave) carried from that side (Toro 2001, §5.3): kills 71:12, h_l > h_r -> <= (run 7),
+    # which takes the other side's invariant; same round-off tolerance
+    from clawlike.riemann.shallow_water.augmented import middle_state_speeds
+
+    s_1m, s_2m = middle_state_speeds(h_l, u_l, h_r, u_r, g, 1e-10)
+    u_m, c_m = 0.5 * (s_1m + s_2m), 0.5 * (s_2m - s_1m)
+    if h_l > h_r:
+        on_curve = u_l + 2.0 * math.sqrt(g * h_l) - 2.0 * c_m
+    else:
+        on_curve = u_r - 2.0 * math.sqrt(g * h_r) + 2.0 * c_m
+    assert u_m == pytest.approx(on_curve, rel=1e-12, abs=1e-12)
 
 
 @pytest.mark.validation

@@ -695,3 +695,50 @@ def test_hll_waves_carry_a_dry_sides_momentum_as_zero(dry_side):
     assert out[0] + out[2] == pytest.approx(h_r - h_l, abs=1e-14)
     assert out[1] + out[3] == pytest.approx(kept_r - kept_l, abs=1e-14)
     assert out[6] + out[8] == pytest.approx(hu_r - hu_l, abs=1e-14)
+
+
+# --- mirror symmetry of the shallow-water solvers (augmented.py steady_jumps, ...) ----------
+
+def _shallow_water_names():
+    """The shallow-water solvers; fwave as a strict xfail: found by this test (session 5), on a
+    bed step it is not mirror-symmetric at 7 of 400 random states, sub- and supercritical (on
+    a flat bed it is), with fluctuations off by up to 1.2; not yet investigated."""
+    names = [name for name, cls in riemann_solvers.items()
+             if cls().num_eqn == 2 and "shallow" in cls.__module__]
+    asymmetric = pytest.mark.xfail(strict=True, reason="fwave is not mirror-symmetric over a "
+                                   "bed step (session 5, not yet investigated)")
+    return [pytest.param(name, marks=asymmetric) if name == "fwave" else name for name in names]
+
+
+@pytest.mark.validation
+@pytest.mark.parametrize("name", _shallow_water_names())
+def test_fluctuations_of_the_mirrored_problem_are_the_mirrored_fluctuations(name, rng):
+    """x -> -x, u -> -u maps the shallow-water equations with a bed onto themselves. The
+    interface problem (q_l, b_l | q_r, b_r) mirrored is ((h_r, -hu_r), b_r | (h_l, -hu_l), b_l),
+    and with A^-ΔQ = f̂ - f(q_l), A^+ΔQ = f(q_r) - f̂ and the mass flux odd, the momentum flux
+    even under the mirror: A^-ΔQ' = (A^+ΔQ_h, -A^+ΔQ_hu), A^+ΔQ' = (A^-ΔQ_h, -A^-ΔQ_hu), and
+    the speeds are those of the original negated. Random states, sub- and supercritical both
+    ways (|u| up to 8 m/s at h >= 0.1 m), with bed steps. Tolerance 1e-12 of the state's
+    scale: the two problems run the same operations in another order (round-off).
+    Kills ``augmented.py:94:80 steady_jumps: '<' -> '>='`` (run 7: s2m < 0 <= s2 taken as
+    sonic, a leftward supercritical flow, whose rightward mirror the kernel treats right).
+    """
+    solver = riemann_solvers.get(name)()
+    n = 400
+    h_l, h_r = rng.uniform(0.1, 3.0, n), rng.uniform(0.1, 3.0, n)
+    u_l, u_r = rng.uniform(-8.0, 8.0, n), rng.uniform(-8.0, 8.0, n)
+    b_l, b_r = rng.uniform(0.0, 0.3, n), rng.uniform(0.0, 0.3, n)
+    q_l, q_r = np.array([h_l, h_l * u_l]), np.array([h_r, h_r * u_r])
+    aux_l = np.zeros((solver.num_aux, n))
+    aux_r = np.zeros((solver.num_aux, n))
+    if solver.num_aux:
+        aux_l[0], aux_r[0] = b_l, b_r
+    flip = np.array([[1.0], [-1.0]])
+    _, speeds, amdq, apdq = run_kernel(solver, q_l, q_r, aux_l, aux_r)
+    _, speeds_m, amdq_m, apdq_m = run_kernel(solver, q_r * flip, q_l * flip, aux_r.copy(),
+                                             aux_l.copy())
+    scale = 1.0 + np.abs(np.concatenate([amdq, apdq])).max()
+    np.testing.assert_allclose(amdq_m, apdq * flip, rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(apdq_m, amdq * flip, rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(np.sort(speeds_m, axis=0), np.sort(-speeds, axis=0), rtol=0,
+                               atol=1e-12 * (1.0 + np.abs(speeds).max()))

@@ -702,11 +702,14 @@ def test_hll_waves_carry_a_dry_sides_momentum_as_zero(dry_side):
 def _shallow_water_names():
     """The shallow-water solvers; fwave as a strict xfail: found by this test (session 5), on a
     bed step it is not mirror-symmetric at 7 of 400 random states, sub- and supercritical (on
-    a flat bed it is), with fluctuations off by up to 1.2; not yet investigated."""
+    a flat bed it is), with fluctuations off by up to 1.2. Cause not found: the one-sided
+    test of ``fwave_interface``'s Einfeldt fallback (h_m = h_l + α_1 <= tol, measured over
+    the left bed) gives different answers for a problem and its mirror at 8 other states of
+    that sample, none of the 7 (checked by hand)."""
     names = [name for name, cls in riemann_solvers.items()
              if cls().num_eqn == 2 and "shallow" in cls.__module__]
     asymmetric = pytest.mark.xfail(strict=True, reason="fwave is not mirror-symmetric over a "
-                                   "bed step (session 5, not yet investigated)")
+                                   "bed step (session 5, not yet fixed)")
     return [pytest.param(name, marks=asymmetric) if name == "fwave" else name for name in names]
 
 

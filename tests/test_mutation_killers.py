@@ -16,6 +16,7 @@ from test_riemann_contract import ENTROPY_CASES, harten_hyman_by_hand, run_kerne
 from clawlike.registry import riemann_solvers
 from clawlike.riemann.compiled import max_speed
 from clawlike.riemann.shallow_water.after_step import bed_source_time_term
+from clawlike.riemann.shallow_water.augmented import middle_state_speeds
 from clawlike.wavestep import update_compiled
 
 WINDOWED = [name for name, cls in riemann_solvers.items() if cls().window_kernel() is not None]
@@ -171,8 +172,6 @@ def _exact_middle_depth(h_l, u_l, h_r, u_r, g):
 
 def _estimated_middle_depth(h_l, u_l, h_r, u_r, g):
     """h_m of middle_state_speeds, recovered from s_2m - s_1m = 2 c_m = 2 √(g h_m)."""
-    from clawlike.riemann.shallow_water.augmented import middle_state_speeds
-
     s_1m, s_2m = middle_state_speeds(h_l, u_l, h_r, u_r, g, 1e-10)
     return (0.5 * (s_2m - s_1m)) ** 2 / g
 
@@ -215,8 +214,6 @@ def test_middle_depth_of_a_shock_and_a_rarefaction_is_george_secant_step(state):
     # the middle velocity is on the deep side's rarefaction curve, u + 2c (1-wave) or u - 2c
     # (2-wave) carried from that side (Toro 2001, §5.3): kills 71:12, h_l > h_r -> <= (run 7),
     # which takes the other side's invariant; same round-off tolerance
-    from clawlike.riemann.shallow_water.augmented import middle_state_speeds
-
     s_1m, s_2m = middle_state_speeds(h_l, u_l, h_r, u_r, g, 1e-10)
     u_m, c_m = 0.5 * (s_1m + s_2m), 0.5 * (s_2m - s_1m)
     if h_l > h_r:
@@ -246,8 +243,6 @@ def test_middle_speeds_of_two_shocks_are_one_newton_step_above_both_depths(state
     secant branch, whose depth is at most h_max = 1.5 (h* = 1.61).
     """
     from scipy.optimize import brentq
-
-    from clawlike.riemann.shallow_water.augmented import middle_state_speeds
 
     g = 9.81
     h_l, u_l, h_r, u_r = state
@@ -293,8 +288,6 @@ def test_middle_speeds_of_two_rarefactions_are_the_exact_ones(state):
     h_max - h_min = 0 at equal depths), ``-du`` -> ``du`` in c_m, and the signs of ``2 c_l``
     and ``2 c_r`` in the returned speeds (mutation run 6: 53:14, 54:31, 55:20, 55:49).
     """
-    from clawlike.riemann.shallow_water.augmented import middle_state_speeds
-
     g = 9.81
     h_l, u_l, h_r, u_r = state
     assert _phi(min(h_l, h_r), *state, g) > 0.0  # two rarefactions

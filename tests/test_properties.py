@@ -45,6 +45,7 @@ def arrays(rows, flat_bed):
 @given(rows=states, name=st.sampled_from(SHALLOW), flat=st.booleans())
 @example(rows=[(0.0, 0.0, 1.192092896e-07, 0.0, 0.0, 0.0)], name="roe", flat=True)  # dry pair
 @example(rows=[(0.0, 0.0, 1e-06, 0.0, 0.0, 0.0)], name="augmented", flat=True)  # h_r = h_dry
+@example(rows=[(0.0, 0.0, 1e-06, 0.0, 0.0, 0.0)], name="fwave", flat=True)  # both <= h_dry
 def test_shallow_water_solvers_keep_their_contract(rows, name, flat):
     solver = riemann_solvers.get(name)(g=9.81)
     q_l, q_r, aux_l, aux_r = arrays(rows, flat)
@@ -61,9 +62,11 @@ def test_shallow_water_solvers_keep_their_contract(rows, name, flat):
         if solver.fwave:
             # augmented takes a side with h <= h_dry as empty (GeoClaw's convention, its
             # Notes: "a dry side has h = hu = 0"), so its f-waves leave out that side's
-            # pressure flux ½ g h² <= ½ g h_dry² ≈ 4.9e-12 (found by hypothesis at h_r = h_dry)
+            # pressure flux ½ g h² <= ½ g h_dry² ≈ 4.9e-12 (found by hypothesis at h_r = h_dry);
+            # fwave likewise returns no waves when both sides are at or below h_dry
+            # (fwave_interface; found by hypothesis in session 5's CI at h_l = 0, h_r = h_dry)
             empty = [np.where(q[0] <= solver.dry_tolerance, 0.5 * solver.g * q[0] ** 2, 0.0)
-                     for q in (q_l, q_r)] if name == "augmented" else [np.zeros(n)] * 2
+                     for q in (q_l, q_r)] if name in ("augmented", "fwave") else [np.zeros(n)] * 2
             dry_floor = np.array([np.zeros(n), empty[0] + empty[1]])
             assert np.all(np.abs(waves.sum(axis=1) - flux_jump) <= 1e-12 * scale + dry_floor)
         elif solver.conservative:

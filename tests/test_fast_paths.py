@@ -117,3 +117,20 @@ def test_window_kernel_on_uniform_runs_equals_interface_kernel(name, rng):
     for a, b in zip(out_a, out_b, strict=True):
         np.testing.assert_array_equal(a, b)  # -0.0 == 0.0: values identical
     assert smax == np.abs(out_a[1]).max()
+
+
+@pytest.mark.parametrize("n", [0, 1, 2, 3, 8, 9])
+def test_largest_speed_is_the_largest_absolute_speed(n, rng):
+    """The four-chain reduction of the window kernels against NumPy's max of |s|, any length;
+    NaN anywhere (either row, odd or even position) gives NaN."""
+    from clawlike.riemann.compiled import largest_speed
+
+    s1, s2 = rng.normal(0.0, 3.0, n), rng.normal(0.0, 3.0, n)
+    expected = max(np.abs(s1).max(initial=0.0), np.abs(s2).max(initial=0.0))
+    assert largest_speed(s1, s2) == expected
+    for row, k in ((s1, 0), (s2, n - 1)):
+        if n:
+            saved = row[k]
+            row[k] = np.nan
+            assert np.isnan(largest_speed(s1, s2))
+            row[k] = saved

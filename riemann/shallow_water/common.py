@@ -62,26 +62,26 @@ def checked_number(name: str, value, *, positive: bool) -> float:
     return number
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def cell_velocity(h, hu, dry_tolerance):
     """u = hu / h where h > dry_tolerance, else 0."""
     return hu / h if h > dry_tolerance else 0.0
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def roots(h, g):
     """√max(h, 0) and c = √(g max(h, 0)) of one depth."""
     return math.sqrt(max(h, 0.0)), math.sqrt(g * max(h, 0.0))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def cell_quantities(h, hu, g, dry_tolerance):
     """Per-cell u, √max(h, 0) and √(g max(h, 0))."""
     root, c = roots(h, g)
     return cell_velocity(h, hu, dry_tolerance), root, c
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def roe_speeds(h_l, u_l, root_l, h_r, u_r, root_r, g, dry_tolerance):
     """Roe û = (√h_l u_l + √h_r u_r)/(√h_l + √h_r) and ĉ = √(g max(h̄, dry_tolerance)).
 
@@ -132,7 +132,7 @@ def einfeldt_speeds(h_l, u_l, h_r, u_r, g, tol):
     return einfeldt_bounds(u_l, c_l, u_r, c_r, u_hat, c_hat, h_l <= tol, h_r <= tol)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def einfeldt_bounds(u_l, c_l, u_r, c_r, u_hat, c_hat, dry_l, dry_r):
     """(s_1, s_2) of :func:`einfeldt_speeds` from the side and Roe speeds."""
     s1 = min(u_l - c_l, u_hat - c_hat)

@@ -31,7 +31,7 @@ from clawlike.riemann.shallow_water.common import (
 __all__ = ["ShallowWaterHLLE", "hll_interface", "hll_point", "hlle_interface"]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def hll_interface(
     h_l, hu_l, u_l, hstar_l, root_l, c_l, h_r, hu_r, u_r, hstar_r, root_r, c_r, g, tol
 ):

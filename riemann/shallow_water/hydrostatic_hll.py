@@ -15,13 +15,18 @@ import numpy as np
 
 from clawlike.jit import njit
 from clawlike.registry import register_riemann
-from clawlike.riemann.compiled import dispatcher, max_speed, store_two_waves
+from clawlike.riemann.compiled import (
+    copy_row,
+    dispatcher,
+    largest_speed,
+    store_two_wave_rows,
+    store_two_waves,
+)
 from clawlike.riemann.shallow_water.common import (
     BED,
     DEPTH,
     MOMENTUM,
     ShallowWater,
-    cell_quantities,
     cell_velocity,
     gravity_and_tolerance,
     roots,
@@ -33,7 +38,7 @@ __all__ = ["ShallowWaterHydrostaticHLL", "hydrostatic_depths", "hydrostatic_inte
            "centred_source_cell"]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def hydrostatic_depths(h_l, h_r, b_l, b_r):
     """Reconstructed depths h_l* = max(0, h_l - max(0, b_r - b_l)), h_r* likewise."""
     return max(0.0, h_l - max(0.0, b_r - b_l)), max(0.0, h_r - max(0.0, b_l - b_r))
@@ -80,107 +85,89 @@ def _hydrostatic_hll_kernel(q_l, q_r, aux_l, aux_r, params, waves, speeds, amdq,
 
 
 @njit(cache=True, error_model="numpy")
-def _window_rows(q, aux, g, tol):
-    """Per-cell and per-interface quantities of a window, one per row, in vectorised loops.
+def _cell_rows(q, aux, tol):
+    """Rows h, hu, u = hu/h (0 where h <= tol), b of the m cells of a window, (4, m).
 
-    Rows of the returned (10, m) array: h, hu, u, √max(h, 0), √(g max(h, 0)) of cell i
-    (:func:`cell_quantities`), then of interface i+1/2 (entry m-1 unused) h_l*, h_r*
-    (:func:`hydrostatic_depths`) and √h*, √(g h*) of the one side whose depth the
-    reconstruction may have changed: the left unless h_l* = h_l > 0 (:func:`roots`); last
-    the bed b of cell i, so that the solve's flat-bed test reads it contiguously. The
-    state is first copied out of its interleaved layout, which keeps LLVM from
-    vectorising a loop that reads it.
+    Copied out of the interleaved, strided layout of ``q`` one row at a time, so that the
+    solve's loop reads contiguous rows and LLVM vectorises it.
     """
     m = q.shape[1]
-    rows = np.empty((10, m))
-    h, hu, u, root, c = rows[0], rows[1], rows[2], rows[3], rows[4]
-    bed = rows[9]
+    cells = np.empty((4, m))
+    copy_row(cells[0], q[DEPTH])
+    copy_row(cells[1], q[MOMENTUM])
+    copy_row(cells[3], aux[BED])
+    h, hu, u = cells[0], cells[1], cells[2]
     for i in range(m):
-        h[i] = q[DEPTH, i]
-        hu[i] = q[MOMENTUM, i]
-        bed[i] = aux[BED, i]
-    for i in range(m):
-        u[i], root[i], c[i] = cell_quantities(h[i], hu[i], g, tol)
-    hstar_l, hstar_r, star_root, star_c = rows[5], rows[6], rows[7], rows[8]
-    for i in range(m - 1):
+        u[i] = cell_velocity(h[i], hu[i], tol)
+    return cells
+
+
+@njit(cache=True, error_model="numpy")
+def _hll_rows(cells, results, g, tol):
+    """:func:`hll_interface` on the reconstructed depths of interfaces i+1/2 (cells i, i+1).
+
+    Writes entry k of the 10-tuple of interface i+1/2 into ``results[k, i]``, (10, m - 1).
+    Every function called here is inlined (``inline="always"``) and branch free, so LLVM
+    vectorises the loop (four interfaces per AVX2 instruction); √h* and √(g h*) are
+    computed from h* on both sides (:func:`roots`), which where h* = h is the cell's own value.
+    """
+    h, hu, u, bed = cells[0], cells[1], cells[2], cells[3]
+    for i in range(results.shape[1]):
         h_l = h[i]
-        left, right = hydrostatic_depths(h_l, h[i + 1], bed[i], bed[i + 1])
-        same_l = (left == h_l) & (h_l > 0.0)
-        star_root[i], star_c[i] = roots(right if same_l else left, g)
-        hstar_l[i] = left
-        hstar_r[i] = right
-    return rows
+        h_r = h[i + 1]
+        hstar_l, hstar_r = hydrostatic_depths(h_l, h_r, bed[i], bed[i + 1])
+        root_l, c_l = roots(hstar_l, g)
+        root_r, c_r = roots(hstar_r, g)
+        (results[0, i], results[1, i], results[2, i], results[3, i], results[4, i],
+         results[5, i], results[6, i], results[7, i], results[8, i], results[9, i]) = (
+            hll_interface(h_l, hu[i], u[i], hstar_l, root_l, c_l, h_r, hu[i + 1], u[i + 1],
+                          hstar_r, root_r, c_r, g, tol))
+
+
+@njit(cache=True, error_model="numpy")
+def _flat_bed_sonic_pass(cells, results, g, tol):
+    """The flat-bed sonic part of :func:`hydrostatic_interface`, as a pass after the HLL rows.
+
+    Where b_i = b_{i+1} and s_1 < 0 < s_2 the fluctuations of ``results`` go through
+    :func:`~clawlike.riemann.shallow_water.common.sonic_fluctuations` with the arguments
+    :func:`hydrostatic_interface` gives it, so the result is the same bit for bit.
+
+    A separate pass, as the sonic branch slows the HLL loop (it would stop it being
+    vectorised). Session 5's measurements of the window solve per flagship step
+    (``benchmarks/profile_collapse.py``, quiet machine, scalar HLL loop): 20.6-22.0 µs with
+    it merged into the loop's tuple, 15.1-16.1 as a pass after it.
+    """
+    h, hu, u, bed = cells[0], cells[1], cells[2], cells[3]
+    for i in range(results.shape[1]):
+        if bed[i] != bed[i + 1] or not (results[4, i] < 0.0 < results[5, i]):
+            continue
+        hstar_l, hstar_r = hydrostatic_depths(h[i], h[i + 1], bed[i], bed[i + 1])
+        out = sonic_fluctuations(
+            (0.0, 0.0, 0.0, 0.0, results[4, i], results[5, i], results[6, i], results[7, i],
+             results[8, i], results[9, i]),
+            h[i], hu[i], u[i], roots(hstar_l, g)[1], h[i + 1], u[i + 1],
+            roots(hstar_r, g)[1], hstar_l <= tol, hstar_r <= tol, g,
+        )
+        results[6, i], results[7, i], results[8, i], results[9, i] = out[6], out[7], out[8], out[9]
 
 
 @njit(cache=True, error_model="numpy")
 def _hydrostatic_hll_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
     """:func:`_hydrostatic_hll_kernel` on interfaces i+1/2 of a window (cells i, i+1).
 
-    Returns max|s| (NaN if a speed is NaN). The HLL solves are those of
-    :func:`hydrostatic_interface`, whose flat-bed sonic part runs after them in
-    :func:`_flat_bed_sonic_pass`, so the results are identical. Each cell's u, √h
-    and √(g h) (:func:`cell_quantities`) are computed once and used on both of its
-    interfaces wherever the reconstruction leaves its depth unchanged
-    (h* = h > 0, i.e. that side is the higher bed or the bed is flat);
-    elsewhere √h* and √(g h*) are computed from h* (:func:`roots`). The
-    divisions and square roots outside the HLL solve run in the vectorised passes
-    of :func:`_window_rows`.
+    Returns max|s| (NaN if a speed is NaN). The same numbers as the per-interface kernel,
+    bit for bit (``tests/test_fast_paths.py``), computed in passes over rows: the cells'
+    h, hu, u, b (:func:`_cell_rows`), the HLL solves (:func:`_hll_rows`, vectorised), the
+    flat-bed sonic fluctuations (:func:`_flat_bed_sonic_pass`), the copy into the output
+    arrays (:func:`store_two_wave_rows`) and the largest speed (:func:`largest_speed`).
     """
     g, tol = gravity_and_tolerance(params)
-    rows = _window_rows(q, aux, g, tol)
-    h, hu, u, root, c = rows[0], rows[1], rows[2], rows[3], rows[4]
-    hstar_l, hstar_r, star_root, star_c = rows[5], rows[6], rows[7], rows[8]
-    smax = 0.0
-    nan_seen = False
-    for i in range(q.shape[1] - 1):
-        h_l, h_r = h[i], h[i + 1]
-        same_l = hstar_l[i] == h_l and h_l > 0.0
-        same_r = hstar_r[i] == h_r and h_r > 0.0
-        if same_l:
-            root_l, c_l = root[i], c[i]
-        else:
-            root_l, c_l = star_root[i], star_c[i]
-        if same_r:
-            root_r, c_r = root[i + 1], c[i + 1]
-        elif same_l:
-            root_r, c_r = star_root[i], star_c[i]
-        else:  # both sides reconstructed (a dry side): rare
-            root_r, c_r = roots(hstar_r[i], g)
-        out = hll_interface(h_l, hu[i], u[i], hstar_l[i], root_l, c_l, h_r, hu[i + 1],
-                            u[i + 1], hstar_r[i], root_r, c_r, g, tol)
-        store_two_waves(out, i, waves, speeds, amdq, apdq)
-        smax, nan_seen = max_speed(smax, nan_seen, out[4], out[5])
-    _flat_bed_sonic_pass(rows, speeds, amdq, apdq, g, tol)
-    return np.nan if nan_seen else smax
-
-
-@njit(cache=True, error_model="numpy")
-def _flat_bed_sonic_pass(rows, speeds, amdq, apdq, g, tol):
-    """The flat-bed sonic part of :func:`hydrostatic_interface`, as a pass after the HLL solves.
-
-    On interfaces with b_i = b_{i+1} the fluctuations stored by the HLL pass go through
-    :func:`~clawlike.riemann.shallow_water.common.sonic_fluctuations` (Godunov's where
-    s_1 < 0 < s_2 and a transonic rarefaction is found, else unchanged). On a flat bed
-    h* = max(h, 0), so the cell's u and c of ``rows`` (:func:`_window_rows`) are those
-    :func:`hydrostatic_interface` is given, and the result is the same bit for bit.
-
-    A separate pass, as the sonic branch slows the HLL loop: window solve per flagship step
-    (``benchmarks/profile_collapse.py``, quiet machine) 20.6-22.0 µs with it merged into the
-    loop's tuple (session 4), 15.1-16.1 as this pass (alternating runs); single runs: 12.8 µs
-    without the sonic part, 27.8 with an in-place fix inside the loop.
-    """
-    h, hu, u, c = rows[0], rows[1], rows[2], rows[4]
-    hstar_l, hstar_r, bed = rows[5], rows[6], rows[9]
-    for i in range(rows.shape[1] - 1):
-        if bed[i] != bed[i + 1]:
-            continue
-        out = sonic_fluctuations(
-            (0.0, 0.0, 0.0, 0.0, speeds[0, i], speeds[1, i], amdq[0, i], amdq[1, i], apdq[0, i],
-             apdq[1, i]),
-            h[i], hu[i], u[i], c[i], h[i + 1], u[i + 1], c[i + 1], hstar_l[i] <= tol,
-            hstar_r[i] <= tol, g,
-        )
-        amdq[0, i], amdq[1, i], apdq[0, i], apdq[1, i] = out[6], out[7], out[8], out[9]
+    cells = _cell_rows(q, aux, tol)
+    results = np.empty((10, q.shape[1] - 1))
+    _hll_rows(cells, results, g, tol)
+    _flat_bed_sonic_pass(cells, results, g, tol)
+    store_two_wave_rows(results, waves, speeds, amdq, apdq)
+    return largest_speed(results[4], results[5])
 
 
 @njit(cache=True, error_model="numpy")

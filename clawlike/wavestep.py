@@ -228,24 +228,39 @@ def _flat(a):
 
 
 @njit(cache=True, error_model="numpy")
-def _corrections(waves, speeds, first, last, dtdx, limiter, fwave, corr_h, corr_hu):
-    """Limited correction flux F̃ of interfaces ``first - 1 .. last - 1`` of a 2×2 window.
+def _wave_rows(waves, speeds):
+    """Rows w1_h, w1_hu, w2_h, w2_hu, s1, s2 of a 2×2 window's waves and speeds, (6, n).
 
-    The waves and speeds are first copied into contiguous rows (``rows[2 p + k, j] =
-    waves[k, p, j]``, ``rows[4 + p, j] = speeds[p, j]``): the limiter's loop then reads
-    each quantity with unit stride and no branch on the data, which lets it run on
-    vector registers (the interleaved layout of the arrays kept it scalar).
+    Read through the flat (Fortran-order) views, where interface j's four wave values and two
+    speeds are adjacent: LLVM vectorises the loop as interleaved loads, which it does not on
+    the 3-D index of an array of unknown strides (0.74 against 1.13 µs on the flagship's windows
+    of about 470 interfaces). A copy, and the same values, for other layouts.
     """
     n = waves.shape[2]
     rows = np.empty((6, n))
-    for j in range(n):
-        rows[0, j] = waves[0, 0, j]
-        rows[1, j] = waves[1, 0, j]
-        rows[2, j] = waves[0, 1, j]
-        rows[3, j] = waves[1, 1, j]
-        rows[4, j] = speeds[0, j]
-        rows[5, j] = speeds[1, j]
+    wf = _flat(waves)
+    sf = _flat(speeds)
     w1h, w1hu, w2h, w2hu, s1, s2 = rows[0], rows[1], rows[2], rows[3], rows[4], rows[5]
+    for j in range(n):
+        w1h[j] = wf[4 * j]
+        w1hu[j] = wf[4 * j + 1]
+        w2h[j] = wf[4 * j + 2]
+        w2hu[j] = wf[4 * j + 3]
+        s1[j] = sf[2 * j]
+        s2[j] = sf[2 * j + 1]
+    return w1h, w1hu, w2h, w2hu, s1, s2
+
+
+@njit(cache=True, error_model="numpy")
+def _corrections(waves, speeds, first, last, dtdx, limiter, fwave, corr_h, corr_hu):
+    """Limited correction flux F̃ of interfaces ``first - 1 .. last - 1`` of a 2×2 window.
+
+    The waves and speeds are first copied into contiguous rows (:func:`_wave_rows`): the
+    limiter's loop then reads each quantity with unit stride and no branch on the data,
+    which lets it run on vector registers (the interleaved layout of the arrays kept it
+    scalar).
+    """
+    w1h, w1hu, w2h, w2hu, s1, s2 = _wave_rows(waves, speeds)
     for j in range(first - 1, last):
         a_h, a_hu, b_h, b_hu = w1h[j], w1hu[j], w2h[j], w2hu[j]
         factor_1 = _limited_factor(a_h, a_hu, w1h[j - 1], w1hu[j - 1], w1h[j + 1],
@@ -262,12 +277,20 @@ def _cell_update(qf, amdq_f, apdq_f, corr_h, corr_hu, first, last, dtdx, positiv
     (Fortran-order) views, cells ``first .. last - 1``; (all finite, some q[positive] < 0)."""
     bad = False
     negative = False
-    for i in range(first, last):  # cell i lies between interfaces i-1 and i
-        h = qf[2 * i] - dtdx * (apdq_f[2 * i - 2] + amdq_f[2 * i] + corr_h[i] - corr_h[i - 1])
-        hu = qf[2 * i + 1] - dtdx * (apdq_f[2 * i - 1] + amdq_f[2 * i + 1] + corr_hu[i]
-                                     - corr_hu[i - 1])
-        qf[2 * i] = h
-        qf[2 * i + 1] = hu
+    # Views starting at cell ``first`` (first >= 1), so that every index below is k or 2k + c
+    # with k >= 0: LLVM then bounds the accesses and vectorises the loop (0.95 against 1.62 µs
+    # with the indices 2i - 2 of a run-time ``first`` on the flagship's windows).
+    q_cells = qf[2 * first:2 * last]
+    right = amdq_f[2 * first:2 * last]  # A⁻ΔQ at interface i (right of cell i)
+    left = apdq_f[2 * first - 2:2 * last - 2]  # A⁺ΔQ at interface i - 1
+    corr_h_r, corr_h_l = corr_h[first:last], corr_h[first - 1:last - 1]
+    corr_hu_r, corr_hu_l = corr_hu[first:last], corr_hu[first - 1:last - 1]
+    for k in range(last - first):  # cell i = first + k lies between interfaces i-1 and i
+        h = q_cells[2 * k] - dtdx * (left[2 * k] + right[2 * k] + corr_h_r[k] - corr_h_l[k])
+        hu = q_cells[2 * k + 1] - dtdx * (left[2 * k + 1] + right[2 * k + 1] + corr_hu_r[k]
+                                          - corr_hu_l[k])
+        q_cells[2 * k] = h
+        q_cells[2 * k + 1] = hu
         pair = h + hu
         bad |= (pair - pair) != 0.0  # NaN for NaN or inf: a cheap non-finite test
         negative |= ((positive == 0) & (h < 0.0)) | ((positive == 1) & (hu < 0.0))

@@ -17,7 +17,11 @@ varying bed, weno5's shallow-water method of lines, Pouliquen TR-BDF2's Newton s
 (round-off). The flagship at its defaults and the classic roe, fwave-on-wet and
 hydrostatic-hll-on-flat-bed runs are bitwise those of version 2;
 4 = hydrostatic-hll takes Godunov's sonic fluctuations at transonic rarefactions on a flat bed
-(branch sonic): its flat-bed runs are hlle's; the flagship's run-out is unchanged, t∞ moves 0.01 %.
+(branch sonic): its flat-bed runs are hlle's; the flagship's run-out is unchanged, t∞ moves 0.01 %;
+5 = session 6: fwave's transonic f-waves are mirror-symmetric (the 2-wave's middle depth over the
+right bed, the HLL split of a transonic f-wave); fwave runs with a transonic wave change (over a bed
+step by O(1) at those interfaces, on a flat bed by round-off). Every other solver, the flagship
+included, is bitwise that of version 4 (the faster kernels of session 6 change no number).
 """
 
 from __future__ import annotations
@@ -28,7 +32,7 @@ __all__ = ["NUMERICS_VERSION", "__version__", "differences", "versions"]
 __version__ = "0.1.0"
 
 #: Bump whenever results change (see the module docstring); documented in docs/model.md.
-NUMERICS_VERSION = 4
+NUMERICS_VERSION = 5
 
 
 def _installed(package: str) -> str:

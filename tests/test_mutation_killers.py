@@ -693,17 +693,13 @@ def test_hll_waves_carry_a_dry_sides_momentum_as_zero(dry_side):
 # --- mirror symmetry of the shallow-water solvers (augmented.py steady_jumps, ...) ----------
 
 def _shallow_water_names():
-    """The shallow-water solvers; fwave as a strict xfail: found by this test (session 5), on a
-    bed step it is not mirror-symmetric at 7 of 400 random states, sub- and supercritical (on
-    a flat bed it is), with fluctuations off by up to 1.2. Cause not found: the one-sided
-    test of ``fwave_interface``'s Einfeldt fallback (h_m = h_l + α_1 <= tol, measured over
-    the left bed) gives different answers for a problem and its mirror at 8 other states of
-    that sample, none of the 7 (checked by hand)."""
-    names = [name for name, cls in riemann_solvers.items()
-             if cls().num_eqn == 2 and "shallow" in cls.__module__]
-    asymmetric = pytest.mark.xfail(strict=True, reason="fwave is not mirror-symmetric over a "
-                                   "bed step (session 5, not yet fixed)")
-    return [pytest.param(name, marks=asymmetric) if name == "fwave" else name for name in names]
+    """The shallow-water solvers. fwave was not mirror-symmetric over a bed step (found by this
+    test, session 5: 12 of these 400 states, fluctuations off by up to 1.2): it measured the
+    middle depth of its transonic test over the left bed for both waves and sent the bed part
+    Z_p - s_p W_p of a transonic f-wave wholly right; fixed by measuring the 2-wave's over the
+    right bed (h_r - α_2) and the HLL split of the transonic wave."""
+    return [name for name, cls in riemann_solvers.items()
+            if cls().num_eqn == 2 and "shallow" in cls.__module__]
 
 
 @pytest.mark.validation

@@ -34,15 +34,17 @@ __all__ = ["ShallowWaterFWave", "fwave_interface"]
 
 
 @njit(cache=True, error_model="numpy")
-def transonic_split(z_h, z_hu, w_h, w_hu, speed, lam_l, lam_r, left):
-    """Left part of f-wave Z (jump wave W, speed s): Harten-Hyman where λ_l < 0 < λ_r.
+def transonic_split(z_h, z_hu, w_h, w_hu, lam_l, lam_r, left):
+    """Left part of f-wave Z (jump wave W): λ_l (λ_r W - Z)/(λ_r - λ_l) where λ_l < 0 < λ_r.
 
-    Returns ``(left_h, left_hu)``; the right part is Z minus it, so the two
-    sum to Z exactly. Not transonic: ``left`` (φ(s)) times Z.
+    Returns ``(left_h, left_hu)``; the right part is Z minus it,
+    λ_r (Z - λ_l W)/(λ_r - λ_l), so the two sum to Z exactly (the HLL split of
+    the one wave with speeds λ_l, λ_r; Harten-Hyman when Z = s W, flat bed).
+    Not transonic: ``left`` (φ(s)) times Z.
     """
     if lam_l < 0.0 < lam_r:
-        beta_lam = (lam_r - speed) / (lam_r - lam_l) * lam_l
-        return beta_lam * w_h, beta_lam * w_hu
+        weight = lam_l / (lam_r - lam_l)
+        return weight * (lam_r * w_h - z_h), weight * (lam_r * w_hu - z_hu)
     return left * z_h, left * z_hu
 
 
@@ -75,22 +77,23 @@ def fwave_interface(h_l, hu_l, b_l, h_r, hu_r, b_r, g, tol):
     half_inv_c = 0.5 / c_hat  # s2 - s1 = 2 ĉ
     alpha_1 = (s2 * d_eta - delta_h) * half_inv_c  # jump waves W_p = α_p (1, s_p)
     alpha_2 = (delta_h - s1 * d_eta) * half_inv_c
-    h_m = h_l + alpha_1
-    if h_l <= tol or h_r <= tol or h_m <= tol:
+    h_m = h_l + alpha_1  # middle depth over the left bed (1-wave) ...
+    h_m_r = h_r - alpha_2  # ... and over the right bed (2-wave); same surface and hu
+    if h_l <= tol or h_r <= tol or h_m <= tol or h_m_r <= tol:
         return _einfeldt_fwaves(h_l, hu_l, u_l, h_r, hu_r, u_r, b_r - b_l, delta_h, delta_hu,
                                 g, tol, wall_l, wall_r, mass_l, mass_r)
     beta_1 = (s2 * delta_h - delta_hu) * half_inv_c
     beta_2 = (delta_hu - s1 * delta_h) * half_inv_c
     z1_hu = beta_1 * s1
     z2_hu = beta_2 * s2
-    u_m = (hu_l + alpha_1 * s1) / h_m
-    c_m = math.sqrt(g * h_m)
+    hu_m = hu_l + alpha_1 * s1  # = hu_r - alpha_2 s2
     c_l = math.sqrt(g * h_l)
     c_r = math.sqrt(g * h_r)
-    l1_h, l1_hu = transonic_split(beta_1, z1_hu, alpha_1, alpha_1 * s1, s1, u_l - c_l,
-                                  u_m - c_m, fwave_split(s1))
-    l2_h, l2_hu = transonic_split(beta_2, z2_hu, alpha_2, alpha_2 * s2, s2, u_m + c_m,
-                                  u_r + c_r, fwave_split(s2))
+    l1_h, l1_hu = transonic_split(beta_1, z1_hu, alpha_1, alpha_1 * s1, u_l - c_l,
+                                  hu_m / h_m - math.sqrt(g * h_m), fwave_split(s1))
+    l2_h, l2_hu = transonic_split(beta_2, z2_hu, alpha_2, alpha_2 * s2,
+                                  hu_m / h_m_r + math.sqrt(g * h_m_r), u_r + c_r,
+                                  fwave_split(s2))
     if wall_l:  # nothing moves into the dry cell
         beta_1, z1_hu, l1_h, l1_hu, s1 = 0.0, 0.0, 0.0, 0.0, 0.0
     if wall_r:
@@ -164,17 +167,21 @@ class ShallowWaterFWave(ShallowWater):
     break produces at the dam) has δ = 0 and would never open into a
     rarefaction. So the jump itself is decomposed too, with the surface in
     place of the depth, ΔQ = (Δη, Δ(hu)) = Σ_p α_p r_p, giving the middle
-    state q_m = q_l + α_1 r_1; where a wave is transonic (λ_l < 0 < λ_r with
+    state q_m = q_l + α_1 r_1 = q_r - α_2 r_2 (surface η_m and hu_m; depth
+    h_l + α_1 over the left bed for the 1-wave, h_r - α_2 over the right bed
+    for the 2-wave); where a wave is transonic (λ_l < 0 < λ_r with
     λ = u - c at q_l and q_m for the 1-wave, u + c at q_m and q_r for the
-    2-wave) its left part is the Harten-Hyman one, β λ_l α_p r_p with
-    β = (λ_r - s_p)/(λ_r - λ_l), and its right part Z_p minus that, so the
-    sum rule still holds (LeVeque 2002 §15.3.6; on a flat bed Z_p = s_p α_p r_p
-    and this is exactly Harten-Hyman).
+    2-wave) it is split as one HLL wave with speeds λ_l, λ_r, jump
+    W_p = α_p r_p and flux jump Z_p: left part λ_l (λ_r W_p - Z_p)/(λ_r - λ_l),
+    right part λ_r (Z_p - λ_l W_p)/(λ_r - λ_l), which sum to Z_p (the sum rule
+    holds) and are each other's mirror image (LeVeque 2002 §15.3.6; on a flat
+    bed Z_p = s_p α_p r_p and this is exactly Harten-Hyman).
 
     Dry fronts, near vacuum and shorelines (a side at or below
-    dry_tolerance, h_m <= dry_tolerance, or Roe f-waves that would take more
-    mass out of a side than it holds: h_l + A^-ΔQ_h / s_1 < 0 with s_1 < 0, or
-    h_r - A^+ΔQ_h / s_2 < 0 with s_2 > 0): the f-waves are those of HLLE with
+    dry_tolerance, a middle depth h_l + α_1 or h_r - α_2 <= dry_tolerance, or
+    Roe f-waves that would take more mass out of a side than it holds:
+    h_l + A^-ΔQ_h / s_1 < 0 with s_1 < 0, or h_r - A^+ΔQ_h / s_2 < 0 with
+    s_2 > 0): the f-waves are those of HLLE with
     the Einfeldt speeds s_1 = min(u_l - c_l, û - ĉ), s_2 = max(u_r + c_r, û + ĉ)
     and the dry-front speeds u_r - 2 c_r (left dry), u_l + 2 c_l (right dry)
     (Einfeldt 1988; Clawpack's ``shallow_fwave_1d`` uses the same bounds),

@@ -221,7 +221,7 @@ class CompiledStepper:
         self.gs = np.zeros(9)
         forced = [form.forced for form in forms if form.forced is not None]
         self.forced = np.array(forced, dtype=np.float64).reshape(len(forced), 3)
-        self.no_window = np.zeros(1)
+        self.no_window = np.zeros((2, 1))  # the shape of ActiveWindow.frozen
         fix = sim._solver_fix
         self.fix_params = fix[1] if fix is not None else np.zeros(1)
         self.monitor_params = (monitor_form.params if monitor_form is not None

@@ -162,8 +162,9 @@ class ActiveWindow:
     ----------
     bounds : (int, int)
         Interior cells ``[lo, hi)`` updated by the next step.
-    frozen : ndarray, shape (num_cells + 2 G - 1,)
-        max |s| at each ghosted interface, valid outside the window [m/s].
+    frozen : ndarray, shape (2, num_cells + 2 G - 1)
+        Row 0: max |s| at each ghosted interface, valid outside the window [m/s]; row 1:
+        maxima of blocks of row 0 (see :func:`_freeze`).
     outside_speed : float
         Largest entry of ``frozen`` outside the window [m/s].
     """
@@ -175,7 +176,7 @@ class ActiveWindow:
         self.component = component
         self.threshold = threshold
         self.pin_lower, self.pin_upper = pin_lower, pin_upper
-        self.frozen = np.zeros(num_cells + 2 * NUM_GHOST - 1)
+        self.frozen = frozen_speeds(num_cells + 2 * NUM_GHOST - 1)
         self.outside_speed = 0.0
         self.bounds = (0, num_cells)
         self.loud = (0, num_cells + 2 * NUM_GHOST - 2)
@@ -262,21 +263,69 @@ def _propose_bounds(row, lo, hi, first, last, threshold, track_material, n, forc
 @njit(cache=True, error_model="numpy")
 def _freeze(frozen, speeds, lo, hi, new_lo, new_hi, outside):
     """Record max |s| of the interfaces leaving [lo, hi) for [new_lo, new_hi); return the
-    largest frozen speed outside the new window (recomputed when some rejoined)."""
+    largest frozen speed outside the new window (recomputed when some rejoined).
+
+    ``frozen[0]`` holds the speeds, ``frozen[1, b]`` the largest of block b of
+    :data:`FROZEN_BLOCK` entries of ``frozen[0]`` (kept for the blocks written here), so that
+    the recomputation reads whole blocks outside the window by their maxima: its cost is
+    that of the window's edges and the number of blocks, not of the domain (a 20 m channel's
+    collapse spent 3.9 µs a step here scanning every entry, against 0.45 µs at 2 m). The
+    largest of a set does not depend on how it is grouped, so the result is the same number.
+    """
+    values, blocks = frozen[0], frozen[1]
     end = 2 * NUM_GHOST - 1  # the window's solve covers ghosted interfaces lo .. hi + 2
-    for g in range(lo, min(new_lo, hi + end)):
-        frozen[g] = _max_abs_speed(speeds, g - lo)
-        outside = max(outside, frozen[g])
-    for g in range(max(new_hi + end, lo), hi + end):
-        frozen[g] = _max_abs_speed(speeds, g - lo)
-        outside = max(outside, frozen[g])
+    left_stop, right_start = min(new_lo, hi + end), max(new_hi + end, lo)
+    for g in range(lo, left_stop):
+        values[g] = _max_abs_speed(speeds, g - lo)
+        outside = max(outside, values[g])
+    for g in range(right_start, hi + end):
+        values[g] = _max_abs_speed(speeds, g - lo)
+        outside = max(outside, values[g])
+    _refresh_blocks(values, blocks, lo, left_stop)
+    _refresh_blocks(values, blocks, right_start, hi + end)
     if new_lo < lo or new_hi > hi:  # some frozen interfaces rejoined the window
-        outside = 0.0
-        for g in range(0, new_lo):
-            outside = max(outside, frozen[g])
-        for g in range(new_hi + end, frozen.shape[0]):
-            outside = max(outside, frozen[g])
+        outside = max(_range_max(values, blocks, 0, new_lo),
+                      _range_max(values, blocks, new_hi + end, values.shape[0]))
     return outside
+
+
+#: Entries of the frozen speeds per block maximum (see :func:`_freeze`).
+FROZEN_BLOCK = 64
+
+
+def frozen_speeds(num_interfaces: int) -> np.ndarray:
+    """The zeroed (2, num_interfaces) array of :func:`_freeze`: speeds, block maxima."""
+    return np.zeros((2, num_interfaces))
+
+
+@njit(cache=True, error_model="numpy")
+def _refresh_blocks(values, blocks, start, stop):
+    """Set the maxima of the blocks holding entries ``start .. stop - 1`` of ``values``."""
+    if stop <= start:
+        return
+    n = values.shape[0]
+    for b in range(start // FROZEN_BLOCK, (stop - 1) // FROZEN_BLOCK + 1):
+        largest = 0.0
+        for g in range(b * FROZEN_BLOCK, min(n, (b + 1) * FROZEN_BLOCK)):
+            largest = max(largest, values[g])
+        blocks[b] = largest
+
+
+@njit(cache=True, error_model="numpy")
+def _range_max(values, blocks, start, stop):
+    """max(0, values[start:stop]), whole blocks read by their maxima."""
+    largest = 0.0
+    g = start
+    while g < stop and g % FROZEN_BLOCK != 0:
+        largest = max(largest, values[g])
+        g += 1
+    while g + FROZEN_BLOCK <= stop:
+        largest = max(largest, blocks[g // FROZEN_BLOCK])
+        g += FROZEN_BLOCK
+    while g < stop:
+        largest = max(largest, values[g])
+        g += 1
+    return largest
 
 
 @njit(cache=True, error_model="numpy")

@@ -32,7 +32,7 @@ from clawlike.sources.friction_integrators import (
 )
 
 __all__ = ["CoulombFriction", "PouliquenFriction", "coulomb_velocity_update", "POULIQUEN_BETA",
-           "coulomb_driver_step"]
+           "coulomb_driver_step", "coulomb_integrator_driver_step", "pouliquen_driver_step"]
 
 DEPTH, MOMENTUM = 0, 1
 
@@ -131,6 +131,24 @@ def coulomb_driver_step(q, aux, lo, hi, t, dt, dx, params, state, budget):
     return 0
 
 
+
+@njit(cache=True)
+def coulomb_integrator_driver_step(q, aux, lo, hi, t, dt, dx, params, state, budget):
+    """:meth:`CoulombFriction.step_integrator` for the compiled step driver:
+    ``params = (drive, resist, from_rest, h_dry, integrator code)``."""
+    coulomb_integrate(q, lo, hi, params[0], params[1], params[2], params[3], dt,
+                      int(params[4]))
+    return 0
+
+
+@njit(cache=True)
+def pouliquen_driver_step(q, aux, lo, hi, t, dt, dx, params, state, budget):
+    """:meth:`PouliquenFriction.step_integrator` (TR-BDF2) for the compiled step driver:
+    ``params = (g, sinθ, cosθ, tanθ1, tanθ2, velocity scale, β/(L_d d), h_dry)``."""
+    constants = (params[0], params[1], params[2], params[3], params[4], params[5])
+    pouliquen_trbdf2(q, lo, hi, constants, params[6], params[7], dt)
+    return 0
+
 def _from_rest(drive: float, resist: float) -> float:
     """Acceleration of a cell starting from rest: sgn(a) max(|a| − f, 0) [m s-2]."""
     return math.copysign(max(abs(drive) - resist, 0.0), drive) if drive else 0.0
@@ -227,6 +245,13 @@ class CoulombFriction(SourceTerm):
         """The exact step in the compiled step driver (:func:`coulomb_driver_step`)."""
         return DriverForm(coulomb_driver_step,
                           np.array([*self._constants, self.dry_tolerance]), np.zeros(1))
+
+    def integrator_driver_form(self, grid, memory, integrator: str) -> DriverForm:
+        """:meth:`step_integrator` in the compiled step driver
+        (:func:`coulomb_integrator_driver_step`)."""
+        return DriverForm(coulomb_integrator_driver_step,
+                          np.array([*self._constants, self.dry_tolerance,
+                                    INTEGRATOR_CODES[integrator]]), np.zeros(1))
 
     def step_integrator(self, ctx: SourceContext, t: float, dt: float, integrator: str) -> None:
         """Advance over [t, t + dt] with ``euler``, ``rk2`` or ``trbdf2`` (see Notes)."""
@@ -327,6 +352,12 @@ class PouliquenFriction(SourceTerm):
 
     def preferred_integrator(self) -> str:
         return "trbdf2"
+
+    def integrator_driver_form(self, grid, memory, integrator: str) -> DriverForm:
+        """:meth:`step_integrator` in the compiled step driver (:func:`pouliquen_driver_step`)."""
+        constants, beta_over_ld = self._kernel_constants
+        return DriverForm(pouliquen_driver_step,
+                          np.array([*constants, beta_over_ld, self.dry_tolerance]), np.zeros(1))
 
     def step_integrator(self, ctx: SourceContext, t: float, dt: float, integrator: str) -> None:
         """One TR-BDF2 step over [t, t + dt] on the active cells (compiled)."""

@@ -85,6 +85,11 @@ SLOW = pytest.mark.slow
     pytest.param("sedimenting-collapse", {"dx": 4e-3, "order": 2, "wedge": "straight"},
                  marks=SLOW),                                 # + the clip
     pytest.param("larrieu-collapse", {"dx": 4e-3}, marks=SLOW),  # rain and friction only
+    # a term's own compiled integrators in the driver (session 6)
+    pytest.param("larrieu-collapse", {"dx": 4e-3, "friction": "pouliquen", "t_final": 0.5},
+                 marks=SLOW),                                 # Pouliquen TR-BDF2
+    pytest.param("sedimenting-collapse", {"dx": 0.01, "integrator": "rk2"},
+                 marks=SLOW),                                 # Coulomb rk2
 ])
 def test_other_problems_are_bitwise_the_python_path(problem, values):
     python_sim, python_run, driver_sim, driver_run = both_paths(problem, **values)
@@ -92,13 +97,15 @@ def test_other_problems_are_bitwise_the_python_path(problem, values):
     assert_same_run(python_sim, python_run, driver_sim, driver_run)
 
 
-@pytest.mark.parametrize("values", [
-    {"splitting": "strang"},  # a rejected step must undo a half source step: Python
-    {"solver": "fwave", "prelayer": 1e-8},  # a solver without a window kernel
-    {"integrator": "rk2"},  # a generic integrator of the friction
+@pytest.mark.parametrize("problem, values", [
+    ("sedimenting-collapse", {"splitting": "strang"}),  # a rejected step must undo a half
+                                                       # source step: Python
+    ("sedimenting-collapse", {"solver": "fwave", "prelayer": 1e-8}),  # no window kernel
+    ("larrieu-collapse", {"friction": "pouliquen", "integrator": "rk2"}),  # a generic
+                                                                          # integrator
 ])
-def test_a_run_with_a_python_part_keeps_the_python_path(values):
-    sim = clawlike.simulation("sedimenting-collapse", dx=0.01, **values)
+def test_a_run_with_a_python_part_keeps_the_python_path(problem, values):
+    sim = clawlike.simulation(problem, dx=0.01, **values)
     sim.compiled_step = True
     assert sim._stepper() is None
 

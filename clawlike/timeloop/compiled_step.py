@@ -7,7 +7,9 @@ the exact active window, the wave-propagation update, the solver's after-step fi
 the sources, the guards, the landing on the output time and the monitor, in one
 compiled call per output time. Anything else (a user's Python solver, source,
 boundary or monitor; Strang splitting, a capacity, gauges, a steady tolerance, a
-generic integrator, another scheme) keeps the Python path, which stays the reference.
+generic integrator, another scheme) keeps the Python path, which stays the reference. A
+term's own compiled integrator (``own_integrators``, offered to the driver by its
+``integrator_driver_form``) runs in the driver like an exact step.
 
 Composition: the core may not import the built-ins (the layers of
 docs/architecture.md), and a cached Numba function that takes or closes over another
@@ -145,16 +147,26 @@ def _load_driver(text: str, modules: list[str]):
     return module.advance
 
 
+def _source_form(src, memory, grid, integrator: str):
+    """A source's driver form for the run's ``integrator`` (the step ``advance_source`` of
+    :mod:`clawlike.source_base` takes), or None when that step runs in Python."""
+    chosen = integrator if integrator != "exact" and src.has_rhs else "exact"
+    if chosen == "exact" and not src.has_exact:
+        chosen = src.preferred_integrator()
+    if chosen == "exact":
+        make = getattr(src, "driver_form", None)
+        return make(grid, memory) if make is not None else None
+    if chosen in src.own_integrators:  # the term's own compiled integrator
+        make = getattr(src, "integrator_driver_form", None)
+        return make(grid, memory, chosen) if make is not None else None
+    return None  # a generic integrator (clawlike.source_base) runs in Python
+
+
 def _source_forms(sim) -> list | None:
     """The driver forms of the run's sources, or None when one must keep the Python path."""
     forms = []
-    integrator = sim.settings.integrator
     for src, memory in zip(sim.sources, sim.memory, strict=True):
-        chosen = integrator if integrator != "exact" and src.has_rhs else "exact"
-        if chosen == "exact" and not src.has_exact:
-            chosen = src.preferred_integrator()
-        make = getattr(src, "driver_form", None)
-        form = make(sim.grid, memory) if chosen == "exact" and make is not None else None
+        form = _source_form(src, memory, sim.grid, sim.settings.integrator)
         if form is None or kernel_name(form.kernel) is None:
             return None
         if hasattr(src, "forced_cells") and form.forced is None:
@@ -265,7 +277,8 @@ class CompiledStepper:
         self._to_arrays(sim, target, dt_floor)
         states = []
         for src, memory, form in zip(sim.sources, sim.memory, self.forms, strict=True):
-            states += [form.params, src.driver_form(sim.grid, memory).state]
+            states += [form.params, _source_form(src, memory, sim.grid,
+                                                 sim.settings.integrator).state]
         # the window's frozen speeds: a restored run has a new ActiveWindow
         frozen = sim._window.frozen if sim._window is not None else self.no_window
         code = self.advance(*self.arrays, frozen, sim.steady.before, self.fill, self.f,

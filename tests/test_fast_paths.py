@@ -134,3 +134,22 @@ def test_largest_speed_is_the_largest_absolute_speed(n, rng):
             row[k] = np.nan
             assert np.isnan(largest_speed(s1, s2))
             row[k] = saved
+
+
+@pytest.mark.parametrize("order", ["F", "C"])
+@pytest.mark.parametrize("bad", [None, np.nan, np.inf])
+def test_compiled_flush_of_subnormals_is_numpys(order, bad, rng):
+    """The output times' compiled flush against NumPy's (the Python path's): the same values,
+    signs of zeros included, and the same verdict on finiteness."""
+    from clawlike.timeloop.kernels import flush_subnormals
+
+    values = np.array(rng.normal(size=(2, 301)), order=order)
+    values[0, ::7], values[1, ::11], values[0, 5] = 1e-310, -1e-320, -0.0
+    if bad is not None:
+        values[1, 100] = bad
+    expected = values.copy(order=order)
+    expected_finite = flush_subnormals(expected, compiled=False)
+    assert flush_subnormals(values, compiled=True) is expected_finite
+    assert expected_finite is (bad is None)
+    assert np.array_equal(values, expected, equal_nan=True)
+    assert np.array_equal(np.signbit(values), np.signbit(expected))

@@ -110,10 +110,10 @@ class RunLoop:
     def _record(self, store: tuple[list, list, list, list],
                 on_frame: Callable[[RunLoop], None] | None) -> None:
         """Keep the current state as a frame and hand it to ``on_frame``."""
-        if not np.isfinite(self.q).all():
+        # in the live state, so that a resumed run continues alike
+        if not flush_subnormals(self.q, self._compiled):
             raise self._nonfinite("at an output time")
-        flush_subnormals(self.q)  # in the live state, so that a resumed run continues alike
-        flush_subnormals(self.aux)
+        flush_subnormals(self.aux, self._compiled)
         times, frames_q, frames_aux, diags = store
         times.append(self.t)
         frames_q.append(self.q.copy())

@@ -19,7 +19,8 @@ from typing import Any
 
 from clawlike.errors import ClawlikeInputError, suggest
 
-__all__ = ["parameter", "positive", "value_type", "coerce_value", "field_type", "check_range"]
+__all__ = ["parameter", "positive", "value_type", "coerce_value", "field_type", "check_range",
+           "type_hints"]
 
 
 def parameter(default: Any, *, units: str = "1", help: str = "", minimum: float | None = None,
@@ -125,13 +126,19 @@ def coerce_value(name: str, value: Any, kind: type) -> Any:
 
 
 @functools.cache
-def _type_hints(cls: type) -> dict[str, Any]:
+def type_hints(cls: type) -> dict[str, Any]:
+    """``typing.get_type_hints(cls)``, once per class (do not modify the dict).
+
+    Under ``from __future__ import annotations`` every call evaluates each annotation's text
+    again: 7 calls per ``clawlike.simulation`` cost 9 ms of its 10 ms, once per member of a
+    sweep.
+    """
     return typing.get_type_hints(cls)
 
 
 def field_type(cls: type, f: dataclasses.Field) -> type:
     """The concrete type of dataclass field ``f`` of ``cls`` (its annotation, resolved)."""
-    return value_type(_type_hints(cls).get(f.name, object))
+    return value_type(type_hints(cls).get(f.name, object))
 
 
 def check_range(f: dataclasses.Field, value: Any) -> None:

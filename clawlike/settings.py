@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import typing
 from dataclasses import dataclass
 from typing import Any
 
 from clawlike.errors import ClawlikeInputError, suggest
 from clawlike.limiters import limiter_id
+from clawlike.parameters import type_hints
 from clawlike.problem import coerce_value, value_type
 from clawlike.source_base import SPLITTINGS, check_integrator
 from clawlike.ssp import TIME_INTEGRATORS, check_scheme_settings
@@ -113,7 +113,7 @@ class RunSettings:
     @classmethod
     def types(cls) -> dict[str, type]:
         """The Python type of each setting, from the annotations (``int | None`` -> int)."""
-        return {name: value_type(hint) for name, hint in typing.get_type_hints(cls).items()}
+        return {name: value_type(hint) for name, hint in type_hints(cls).items()}
 
     def _resolve_t_final(self) -> None:
         """t_final defaults to the last output time (or 1 s); both given must agree."""

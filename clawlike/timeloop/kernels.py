@@ -6,7 +6,6 @@ Everything here runs once, when a :class:`~clawlike.timeloop.Simulation` is buil
 from __future__ import annotations
 
 import dataclasses
-import typing
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -16,6 +15,7 @@ import numpy as np
 from clawlike.boundaries import Boundary, compiled_ghost_fill
 from clawlike.errors import ClawlikeInputError, suggest
 from clawlike.jit import njit
+from clawlike.parameters import type_hints
 from clawlike.problem import Problem, value_type
 from clawlike.registry import riemann_solvers
 from clawlike.registry import sources as source_registry
@@ -64,7 +64,7 @@ def build_riemann_solver(problem: Problem, name: str) -> RiemannSolver:
 
 def solver_fields(cls: type) -> dict[str, type]:
     """The constructor fields of a solver class and their types (``float``: physical)."""
-    hints = typing.get_type_hints(cls)
+    hints = type_hints(cls)
     return {f.name: value_type(hints.get(f.name, object)) for f in dataclasses.fields(cls)
             if f.init} if dataclasses.is_dataclass(cls) else {}
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import typing
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields
 from typing import Any
@@ -12,6 +11,7 @@ import numpy as np
 
 from clawlike.api import split_values
 from clawlike.errors import ClawlikeInputError
+from clawlike.parameters import type_hints
 from clawlike.parsing import parse_values
 from clawlike.problem import coerce_value, value_type
 from clawlike.provenance import __version__
@@ -47,7 +47,7 @@ def parse_vary(spec: str) -> tuple[str, list[Any]]:
 def _value_types(problem_cls: type) -> dict[str, type]:
     """Python type of every parameter and run setting (for converting command-line text)."""
     kinds = RunSettings.types()
-    hints = typing.get_type_hints(problem_cls)
+    hints = type_hints(problem_cls)
     kinds.update({f.name: value_type(hints.get(f.name, object)) for f in fields(problem_cls)})
     return kinds
 

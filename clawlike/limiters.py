@@ -58,12 +58,18 @@ def phi_of_projection(dot: float, wnorm2: float, limiter: int) -> float:
     evaluated as (dot + |dot|)/(wnorm2 + |dot|), the same φ with one division.
     Every limiter's value is computed (each as :func:`phi_scalar` does) and the
     chosen one selected, without branches, so that the loops calling it can run on
-    vector registers (the update of :mod:`clawlike.wavestep`).
+    vector registers (the update of :mod:`clawlike.wavestep`). One division serves
+    all: its operands are van Leer's for van Leer, else those of θ (each limiter's
+    value is the one it had with two divisions; the other limiters' values are then
+    not used).
     """
-    theta = dot / wnorm2
+    van_leer = limiter == 3
+    ratio = ((dot + abs(dot)) if van_leer else dot) / ((wnorm2 + abs(dot)) if van_leer
+                                                       else wnorm2)
+    theta = ratio
     minmod = max(0.0, min(1.0, theta))
     superbee = max(0.0, min(1.0, 2.0 * theta), min(2.0, theta))
-    vanleer = (dot + abs(dot)) / (wnorm2 + abs(dot))
+    vanleer = ratio
     mc = max(0.0, min((1.0 + theta) / 2.0, 2.0, 2.0 * theta))
     phi = vanleer if limiter == 3 else mc
     phi = superbee if limiter == 2 else phi

@@ -30,7 +30,8 @@ import numpy as np
 from clawlike.jit import njit
 from clawlike.limiters import limiter_id, phi_of_projection, phi_of_projections
 
-__all__ = ["update_compiled", "update_capacity_compiled", "update_numpy", "max_cfl"]
+__all__ = ["update_compiled", "update_capacity_compiled", "update_numpy", "max_cfl",
+           "fortran_flat"]
 
 NUM_GHOST = 2
 
@@ -222,9 +223,13 @@ def _limited_factor(w_h, w_hu, left_h, left_hu, right_h, right_hu, s, dtdx, limi
 
 
 @njit(cache=True, error_model="numpy")
-def _flat(a):
-    """The elements of ``a`` in Fortran order as a 1-D array (a view when ``a`` is F-contiguous)."""
+def fortran_flat(a):
+    """The elements of ``a`` in Fortran order as a 1-D array (a view when ``a`` is F-contiguous,
+    as a Simulation's arrays are; else a copy)."""
     return np.ascontiguousarray(a.T).reshape(a.size)
+
+
+_flat = fortran_flat
 
 
 @njit(cache=True, error_model="numpy")

@@ -25,8 +25,7 @@ import numpy as np
 
 from clawlike.jit import LazyKernel, compile_all, njit
 
-__all__ = ["CompiledSolve", "store_two_waves", "store_two_wave_rows", "max_speed",
-           "largest_speed", "copy_row", "dispatcher"]
+__all__ = ["CompiledSolve", "store_two_waves", "max_speed", "largest_speed", "dispatcher"]
 
 
 def dispatcher(kernel):
@@ -113,27 +112,6 @@ def store_two_waves(out, i, waves, speeds, amdq, apdq):
 def max_speed(smax, nan_seen, s1, s2):
     """(max(smax, |s1|, |s2|), nan_seen or s1 or s2 is NaN), without branches."""
     return max(smax, abs(s1), abs(s2)), nan_seen | (s1 != s1) | (s2 != s2)
-
-
-@njit(cache=True, error_model="numpy")
-def copy_row(destination, source):
-    """destination[i] = source[i] for i < len(source): one row of a window, say q[k, lo:hi]."""
-    for i in range(source.shape[0]):
-        destination[i] = source[i]
-
-
-@njit(cache=True, error_model="numpy")
-def store_two_wave_rows(results, waves, speeds, amdq, apdq):
-    """Copy the (10, n) rows of a two-wave window solve into the four output arrays.
-
-    Row k of ``results`` is entry k of the 10-tuple of :func:`store_two_waves`. One loop
-    over the interfaces, as a Simulation's arrays are Fortran-ordered (an interface's
-    values adjacent): on the flagship's windows 10-20 % faster than a loop per row.
-    """
-    for i in range(results.shape[1]):
-        store_two_waves((results[0, i], results[1, i], results[2, i], results[3, i],
-                         results[4, i], results[5, i], results[6, i], results[7, i],
-                         results[8, i], results[9, i]), i, waves, speeds, amdq, apdq)
 
 
 @njit(cache=True, error_model="numpy")

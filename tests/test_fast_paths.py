@@ -36,9 +36,12 @@ def piecewise_flat(rng, aux):
 @pytest.mark.parametrize("name", WINDOWED)
 @pytest.mark.parametrize("dry", [False, True])
 @pytest.mark.parametrize("bed", ["varying", "piecewise-flat"])
-def test_window_kernel_equals_interface_kernel(name, dry, bed, rng):
+@pytest.mark.parametrize("order", ["C", "F"])
+def test_window_kernel_equals_interface_kernel(name, dry, bed, order, rng):
     """Random states; on a piecewise-flat bed the kernels' flat-bed branches (hydrostatic-hll's
-    sonic pass) run too, beside its bed steps."""
+    sonic pass) run too, beside its bed steps. The window kernel's outputs in both layouts:
+    Fortran order is a Simulation's (hydrostatic-hll writes it through flat views), C order
+    is copied back."""
     solver = riemann_solvers.get(name)()
     q, aux = random_window(rng, solver.num_eqn, solver.num_aux, 257, dry)
     if bed == "piecewise-flat" and solver.num_aux > 0:
@@ -46,7 +49,7 @@ def test_window_kernel_equals_interface_kernel(name, dry, bed, rng):
     n = q.shape[1] - 1
     out_a = [np.zeros((solver.num_eqn, solver.num_waves, n)), np.zeros((solver.num_waves, n)),
              np.zeros((solver.num_eqn, n)), np.zeros((solver.num_eqn, n))]
-    out_b = [np.zeros_like(a) for a in out_a]
+    out_b = [np.zeros_like(a, order=order) for a in out_a]
     kernel, params = solver.kernel()
     kernel(q[:, :-1], q[:, 1:], aux[:, :-1], aux[:, 1:], params, *out_a)
     window, params = solver.window_kernel()

@@ -16,10 +16,8 @@ import numpy as np
 from clawlike.jit import njit
 from clawlike.registry import register_riemann
 from clawlike.riemann.compiled import (
-    copy_row,
     dispatcher,
     largest_speed,
-    store_two_wave_rows,
     store_two_waves,
 )
 from clawlike.riemann.shallow_water.common import (
@@ -33,6 +31,7 @@ from clawlike.riemann.shallow_water.common import (
     sonic_fluctuations,
 )
 from clawlike.riemann.shallow_water.hlle import hll_interface
+from clawlike.wavestep import fortran_flat
 
 __all__ = ["ShallowWaterHydrostaticHLL", "hydrostatic_depths", "hydrostatic_interface",
            "centred_source_cell"]
@@ -85,50 +84,54 @@ def _hydrostatic_hll_kernel(q_l, q_r, aux_l, aux_r, params, waves, speeds, amdq,
 
 
 @njit(cache=True, error_model="numpy")
-def _cell_rows(q, aux, tol):
+def _cell_rows(qf, bed, tol):
     """Rows h, hu, u = hu/h (0 where h <= tol), b of the m cells of a window, (4, m).
 
-    Copied out of the interleaved, strided layout of ``q`` one row at a time, so that the
-    solve's loop reads contiguous rows and LLVM vectorises it.
+    ``qf`` is the window's (h, hu) in Fortran order (cell i's h at 2i, hu at 2i + 1),
+    ``bed`` its bed row. Copied into contiguous rows, which the solve's loop reads.
     """
-    m = q.shape[1]
+    m = bed.shape[0]
     cells = np.empty((4, m))
-    copy_row(cells[0], q[DEPTH])
-    copy_row(cells[1], q[MOMENTUM])
-    copy_row(cells[3], aux[BED])
-    h, hu, u = cells[0], cells[1], cells[2]
+    h, hu, u, b = cells[0], cells[1], cells[2], cells[3]
     for i in range(m):
-        u[i] = cell_velocity(h[i], hu[i], tol)
+        depth, momentum = qf[2 * i], qf[2 * i + 1]
+        h[i] = depth
+        hu[i] = momentum
+        u[i] = cell_velocity(depth, momentum, tol)
+        b[i] = bed[i]
     return cells
 
 
 @njit(cache=True, error_model="numpy")
-def _hll_rows(cells, results, g, tol):
+def _hll_rows(cells, wf, sf, af, pf, g, tol):
     """:func:`hll_interface` on the reconstructed depths of interfaces i+1/2 (cells i, i+1).
 
-    Writes entry k of the 10-tuple of interface i+1/2 into ``results[k, i]``, (10, m - 1).
-    Every function called here is inlined (``inline="always"``) and branch free, so LLVM
-    vectorises the loop (four interfaces per AVX2 instruction); √h* and √(g h*) are
-    computed from h* on both sides (:func:`roots`), which where h* = h is the cell's own value.
+    Writes interface i's waves, speeds and fluctuations into the Fortran-order flat
+    outputs (``wf[4 i + 2 p + k]`` = waves[k, p, i], ``sf[2 i + p]``, ``af[2 i + k]``,
+    ``pf[2 i + k]``). Every function called here is inlined (``inline="always"``) and
+    branch free, so LLVM vectorises the loop (four interfaces per AVX2 instruction,
+    interleaved stores); √h* and √(g h*) are computed from h* on both sides
+    (:func:`roots`), which where h* = h is the cell's own value.
     """
     h, hu, u, bed = cells[0], cells[1], cells[2], cells[3]
-    for i in range(results.shape[1]):
+    for i in range(cells.shape[1] - 1):
         h_l = h[i]
         h_r = h[i + 1]
         hstar_l, hstar_r = hydrostatic_depths(h_l, h_r, bed[i], bed[i + 1])
         root_l, c_l = roots(hstar_l, g)
         root_r, c_r = roots(hstar_r, g)
-        (results[0, i], results[1, i], results[2, i], results[3, i], results[4, i],
-         results[5, i], results[6, i], results[7, i], results[8, i], results[9, i]) = (
-            hll_interface(h_l, hu[i], u[i], hstar_l, root_l, c_l, h_r, hu[i + 1], u[i + 1],
-                          hstar_r, root_r, c_r, g, tol))
+        (wf[4 * i], wf[4 * i + 1], wf[4 * i + 2], wf[4 * i + 3], sf[2 * i], sf[2 * i + 1],
+         af[2 * i], af[2 * i + 1], pf[2 * i], pf[2 * i + 1]) = hll_interface(
+            h_l, hu[i], u[i], hstar_l, root_l, c_l, h_r, hu[i + 1], u[i + 1], hstar_r,
+            root_r, c_r, g, tol)
 
 
 @njit(cache=True, error_model="numpy")
-def _flat_bed_sonic_pass(cells, results, g, tol):
-    """The flat-bed sonic part of :func:`hydrostatic_interface`, as a pass after the HLL rows.
+def _flat_bed_sonic_pass(cells, sf, af, pf, g, tol):
+    """The flat-bed sonic part of :func:`hydrostatic_interface`, as a pass after the HLL solves.
 
-    Where b_i = b_{i+1} and s_1 < 0 < s_2 the fluctuations of ``results`` go through
+    Where b_i = b_{i+1} and s_1 < 0 < s_2 the fluctuations (flat outputs as in
+    :func:`_hll_rows`) go through
     :func:`~clawlike.riemann.shallow_water.common.sonic_fluctuations` with the arguments
     :func:`hydrostatic_interface` gives it, so the result is the same bit for bit.
 
@@ -138,17 +141,17 @@ def _flat_bed_sonic_pass(cells, results, g, tol):
     it merged into the loop's tuple, 15.1-16.1 as a pass after it.
     """
     h, hu, u, bed = cells[0], cells[1], cells[2], cells[3]
-    for i in range(results.shape[1]):
-        if bed[i] != bed[i + 1] or not (results[4, i] < 0.0 < results[5, i]):
+    for i in range(cells.shape[1] - 1):
+        if bed[i] != bed[i + 1] or not (sf[2 * i] < 0.0 < sf[2 * i + 1]):
             continue
         hstar_l, hstar_r = hydrostatic_depths(h[i], h[i + 1], bed[i], bed[i + 1])
         out = sonic_fluctuations(
-            (0.0, 0.0, 0.0, 0.0, results[4, i], results[5, i], results[6, i], results[7, i],
-             results[8, i], results[9, i]),
+            (0.0, 0.0, 0.0, 0.0, sf[2 * i], sf[2 * i + 1], af[2 * i], af[2 * i + 1],
+             pf[2 * i], pf[2 * i + 1]),
             h[i], hu[i], u[i], roots(hstar_l, g)[1], h[i + 1], u[i + 1],
             roots(hstar_r, g)[1], hstar_l <= tol, hstar_r <= tol, g,
         )
-        results[6, i], results[7, i], results[8, i], results[9, i] = out[6], out[7], out[8], out[9]
+        af[2 * i], af[2 * i + 1], pf[2 * i], pf[2 * i + 1] = out[6], out[7], out[8], out[9]
 
 
 @njit(cache=True, error_model="numpy")
@@ -156,18 +159,32 @@ def _hydrostatic_hll_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
     """:func:`_hydrostatic_hll_kernel` on interfaces i+1/2 of a window (cells i, i+1).
 
     Returns max|s| (NaN if a speed is NaN). The same numbers as the per-interface kernel,
-    bit for bit (``tests/test_fast_paths.py``), computed in passes over rows: the cells'
-    h, hu, u, b (:func:`_cell_rows`), the HLL solves (:func:`_hll_rows`, vectorised), the
-    flat-bed sonic fluctuations (:func:`_flat_bed_sonic_pass`), the copy into the output
-    arrays (:func:`store_two_wave_rows`) and the largest speed (:func:`largest_speed`).
+    bit for bit (``tests/test_fast_paths.py``), computed in passes: the cells' h, hu, u, b
+    into rows (:func:`_cell_rows`), the HLL solves (:func:`_hll_rows`, vectorised), the
+    flat-bed sonic fluctuations (:func:`_flat_bed_sonic_pass`) and the largest speed
+    (:func:`largest_speed`). The arrays are read and written through their Fortran-order
+    flat views (:func:`~clawlike.wavestep.fortran_flat`): no copy for a Simulation's
+    arrays; other layouts are copied, and the results copied back.
     """
     g, tol = gravity_and_tolerance(params)
-    cells = _cell_rows(q, aux, tol)
-    results = np.empty((10, q.shape[1] - 1))
-    _hll_rows(cells, results, g, tol)
-    _flat_bed_sonic_pass(cells, results, g, tol)
-    store_two_wave_rows(results, waves, speeds, amdq, apdq)
-    return largest_speed(results[4], results[5])
+    cells = _cell_rows(fortran_flat(q), aux[BED], tol)
+    wf, sf = fortran_flat(waves), fortran_flat(speeds)
+    af, pf = fortran_flat(amdq), fortran_flat(apdq)
+    _hll_rows(cells, wf, sf, af, pf, g, tol)
+    _flat_bed_sonic_pass(cells, sf, af, pf, g, tol)
+    if not (waves.flags.f_contiguous and speeds.flags.f_contiguous
+            and amdq.flags.f_contiguous and apdq.flags.f_contiguous):
+        _unflatten_two_wave_results(wf, sf, af, pf, waves, speeds, amdq, apdq)
+    return largest_speed(speeds[0], speeds[1])
+
+
+@njit(cache=True, error_model="numpy")
+def _unflatten_two_wave_results(wf, sf, af, pf, waves, speeds, amdq, apdq):
+    """Copy the Fortran-order flat results into output arrays of another layout."""
+    for i in range(speeds.shape[1]):
+        store_two_waves((wf[4 * i], wf[4 * i + 1], wf[4 * i + 2], wf[4 * i + 3], sf[2 * i],
+                         sf[2 * i + 1], af[2 * i], af[2 * i + 1], pf[2 * i], pf[2 * i + 1]),
+                        i, waves, speeds, amdq, apdq)
 
 
 @njit(cache=True, error_model="numpy")

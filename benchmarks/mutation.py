@@ -84,6 +84,10 @@ TESTS_FOR = (
     ("clawlike/weno.py", "tests/test_mol.py tests/test_mutation_killers.py"),
     ("clawlike/mol.py", "tests/test_mol.py tests/test_mutation_killers.py"),
     ("clawlike/ssp.py", "tests/test_mol.py tests/test_mutation_killers.py"),
+    ("clawlike/timeloop/window.py", "tests/test_hard_cases_window.py tests/test_compiled_step.py"),
+    ("clawlike/timeloop/kernels.py", "tests/test_fast_paths.py tests/test_output.py"),
+    ("sources/friction.py", "tests/test_granular_sources.py tests/test_granular_fast_paths.py "
+     "tests/test_friction_integrators.py tests/test_compiled_step.py"),
     ("sources/friction_integrators.py", "tests/test_friction_integrators.py "
      "tests/test_mutation_killers.py tests/test_granular_sources.py tests/test_pouliquen.py"),
     ("riemann/acoustics*.py", "tests/test_acoustics_solver.py tests/test_riemann_contract.py "

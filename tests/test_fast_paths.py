@@ -156,3 +156,29 @@ def test_compiled_flush_of_subnormals_is_numpys(order, bad, rng):
     assert expected_finite is (bad is None)
     assert np.array_equal(values, expected, equal_nan=True)
     assert np.array_equal(np.signbit(values), np.signbit(expected))
+
+
+@pytest.mark.parametrize("limiter", ["none", "minmod", "superbee", "vanleer", "mc"])
+@pytest.mark.parametrize("fwave", [False, True])
+def test_compiled_two_by_two_update_is_numpys(limiter, fwave, rng):
+    """update_compiled's unrolled 2x2 path (flat views, vectorised loops) against update_numpy,
+    the vectorised NumPy reference, on random windows whose second-order update empties thin
+    cells, so the positivity fallback (``positive=0``: withdraw the corrections) runs in both."""
+    from clawlike.limiters import limiter_id
+    from clawlike.wavestep import update_compiled, update_numpy
+
+    m = 61
+    q = np.asfortranarray(np.vstack([rng.uniform(0.0, 0.05, m), rng.uniform(-0.1, 0.1, m)]))
+    waves = np.asfortranarray(rng.normal(0.0, 0.05, (2, 2, m - 1)))
+    speeds = np.asfortranarray(rng.normal(0.0, 2.0, (2, m - 1)))
+    amdq = np.asfortranarray(rng.normal(0.0, 0.02, (2, m - 1)))
+    apdq = np.asfortranarray(rng.normal(0.0, 0.02, (2, m - 1)))
+    dtdx = 0.2
+    without = q.copy(order="F")
+    update_numpy(without, waves, speeds, amdq, apdq, dtdx, True, limiter, fwave)
+    assert (without[0, 2:-2] < 0.0).any()  # so the fallback has something to withdraw
+    reference = q.copy(order="F")
+    update_numpy(reference, waves, speeds, amdq, apdq, dtdx, True, limiter, fwave, positive=0)
+    update_compiled(q, waves, speeds, amdq, apdq, dtdx, True, limiter_id(limiter), fwave, 0)
+    np.testing.assert_array_equal(q, reference)
+    assert not np.array_equal(q, without)

@@ -149,3 +149,33 @@ def test_the_command_exits_3_and_keeps_the_frames_written(tmp_path, monkeypatch,
     partial = next(tmp_path.glob("run.nc*"))
     # exact: the frame at t = 0 was written first
     assert open_run(partial).sizes["time"] >= 1
+
+
+def test_frozen_speeds_outside_the_window_are_their_maximum(rng):
+    """The window's block maxima (``_freeze``) against the plain definition, on random moves:
+    after each move the returned speed is the largest recorded max|s| of the interfaces outside
+    the new window (0 if none was recorded). Interfaces are recorded as they leave; the speeds
+    of each window's solve are random."""
+    from clawlike.timeloop.window import FROZEN_BLOCK, NUM_GHOST, _freeze, frozen_speeds
+
+    n = 7 * FROZEN_BLOCK + 13  # cells: partial blocks at both ends
+    interfaces = n + 2 * NUM_GHOST - 1
+    end = 2 * NUM_GHOST - 1
+    frozen, recorded = frozen_speeds(interfaces), np.zeros(interfaces)
+    lo, hi, outside = 0, n, 0.0
+    for _ in range(600):
+        # magnitudes spread over 4 decades, so that a wrongly recorded interface can show
+        speeds = rng.uniform(-1.0, 1.0, (2, hi - lo + end)) * 10.0 ** rng.uniform(-2.0, 2.0)
+        if rng.random() < 0.1:  # a jump anywhere
+            new_lo = int(rng.integers(0, n))
+            new_hi = int(rng.integers(new_lo, n + 1))
+        else:  # or each edge moving by up to 6 cells, as a window does
+            new_lo = int(np.clip(lo + rng.integers(-6, 7), 0, n))
+            new_hi = int(np.clip(hi + rng.integers(-6, 7), new_lo, n))
+        for g in [*range(lo, min(new_lo, hi + end)), *range(max(new_hi + end, lo), hi + end)]:
+            recorded[g] = np.abs(speeds[:, g - lo]).max()
+        expected = max(recorded[:new_lo].max(initial=0.0),
+                       recorded[new_hi + end:].max(initial=0.0))
+        outside = _freeze(frozen, speeds, lo, hi, new_lo, new_hi, outside)
+        assert outside == expected
+        lo, hi = new_lo, new_hi

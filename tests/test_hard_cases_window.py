@@ -178,4 +178,7 @@ def test_frozen_speeds_outside_the_window_are_their_maximum(rng):
                        recorded[new_hi + end:].max(initial=0.0))
         outside = _freeze(frozen, speeds, lo, hi, new_lo, new_hi, outside)
         assert outside == expected
+        # and every recorded speed outside the new window is the one recorded last
+        np.testing.assert_array_equal(frozen[0, :new_lo], recorded[:new_lo])
+        np.testing.assert_array_equal(frozen[0, new_hi + end:], recorded[new_hi + end:])
         lo, hi = new_lo, new_hi

@@ -56,12 +56,12 @@ def phi_of_projection(dot: float, wnorm2: float, limiter: int) -> float:
 
     The one limiter of every update path (compiled and NumPy). Van Leer is
     evaluated as (dot + |dot|)/(wnorm2 + |dot|), the same φ with one division.
-    Every limiter's value is computed (each as :func:`phi_scalar` does) and the
+    Every limiter's formula is evaluated (each as :func:`phi_scalar` does) and the
     chosen one selected, without branches, so that the loops calling it can run on
     vector registers (the update of :mod:`clawlike.wavestep`). One division serves
-    all: its operands are van Leer's for van Leer, else those of θ (each limiter's
-    value is the one it had with two divisions; the other limiters' values are then
-    not used).
+    all: its operands are van Leer's for van Leer, else those of θ, so the chosen
+    limiter's value is the one :func:`phi_scalar` gives (the others, evaluated on
+    the wrong ratio, are then not selected).
     """
     van_leer = limiter == 3
     ratio = ((dot + abs(dot)) if van_leer else dot) / ((wnorm2 + abs(dot)) if van_leer

@@ -19,9 +19,12 @@ hydrostatic-hll-on-flat-bed runs are bitwise those of version 2;
 4 = hydrostatic-hll takes Godunov's sonic fluctuations at transonic rarefactions on a flat bed
 (branch sonic): its flat-bed runs are hlle's; the flagship's run-out is unchanged, t∞ moves 0.01 %;
 5 = session 6: fwave's transonic f-waves are mirror-symmetric (the 2-wave's middle depth over the
-right bed, the HLL split of a transonic f-wave); fwave runs with a transonic wave change (over a bed
-step by O(1) at those interfaces, on a flat bed by round-off). Every other solver, the flagship
-included, is bitwise that of version 4 (the faster kernels of session 6 change no number).
+right bed, h_r - α_2, the HLL split of a transonic f-wave), and its Einfeldt fallback is also taken
+where that middle depth is at or below the dry tolerance (before, only h_l + α_1 was tested). fwave
+runs change at such interfaces (over a bed step by O(1); in a review's sample of 20,000 random
+bed-step states 368 changed their speeds, 17 of them with no transonic wave: h_r - α_2 < 0 there),
+on a flat bed by round-off. Every other solver, the flagship included, is bitwise that of version 4
+(the faster kernels of session 6 change no number).
 """
 
 from __future__ import annotations

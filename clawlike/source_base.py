@@ -23,7 +23,7 @@ import numpy as np
 from clawlike.errors import ClawlikeInputError, NonFiniteStateError, suggest
 
 __all__ = ["SourceContext", "SourceTerm", "INTEGRATORS", "SPLITTINGS", "advance_source",
-           "tr_bdf2_step"]
+           "tr_bdf2_step", "chosen_integrator"]
 
 INTEGRATORS = ("exact", "euler", "rk2", "trbdf2")
 SPLITTINGS = ("godunov", "strang")
@@ -204,6 +204,18 @@ def check_integrator(name: str) -> str:
     return name
 
 
+def chosen_integrator(src: SourceTerm, integrator: str) -> str:
+    """The step :func:`advance_source` takes for ``src`` under the run's ``integrator``.
+
+    ``"exact"`` (the term's exact update), one of the term's ``own_integrators`` or a
+    generic integrator's name. ``exact`` asked for, or a term without a right-hand side,
+    gives the exact update, or the preferred integrator of a term that has none.
+    """
+    if integrator == "exact" or not src.has_rhs:
+        return "exact" if src.has_exact else src.preferred_integrator()
+    return integrator
+
+
 def advance_source(src: SourceTerm, ctx: SourceContext, t: float, dt: float,
                    integrator: str) -> None:
     """Advance one source over [t, t + dt] with the chosen integrator.
@@ -216,8 +228,7 @@ def advance_source(src: SourceTerm, ctx: SourceContext, t: float, dt: float,
     """
     if not (src.has_exact or src.has_rhs):
         raise TypeError(f"{type(src).__name__} offers neither step_exact() nor rhs()")
-    if integrator == "exact" or not src.has_rhs:
-        integrator = "exact" if src.has_exact else src.preferred_integrator()
+    integrator = chosen_integrator(src, integrator)
     if integrator == "exact":
         src.step_exact(ctx, t, dt)
         return

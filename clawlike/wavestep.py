@@ -28,10 +28,10 @@ from __future__ import annotations
 import numpy as np
 
 from clawlike.jit import njit
+from clawlike.layout import fortran_flat, is_view
 from clawlike.limiters import limiter_id, phi_of_projection, phi_of_projections
 
-__all__ = ["update_compiled", "update_capacity_compiled", "update_numpy", "max_cfl",
-           "fortran_flat"]
+__all__ = ["update_compiled", "update_capacity_compiled", "update_numpy", "max_cfl"]
 
 NUM_GHOST = 2
 
@@ -223,18 +223,8 @@ def _limited_factor(w_h, w_hu, left_h, left_hu, right_h, right_hu, s, dtdx, limi
 
 
 @njit(cache=True, error_model="numpy")
-def fortran_flat(a):
-    """The elements of ``a`` in Fortran order as a 1-D array (a view when ``a`` is F-contiguous,
-    as a Simulation's arrays are; else a copy)."""
-    return np.ascontiguousarray(a.T).reshape(a.size)
-
-
-_flat = fortran_flat
-
-
-@njit(cache=True, error_model="numpy")
 def _wave_rows(waves, speeds):
-    """Rows w1_h, w1_hu, w2_h, w2_hu, s1, s2 of a 2×2 window's waves and speeds, (6, n).
+    """Rows w1_h, w1_hu, w2_h, w2_hu, s1, s2 (a 6-tuple of (n,) arrays) of a 2×2 window.
 
     Read through the flat (Fortran-order) views, where interface j's four wave values and two
     speeds are adjacent: LLVM vectorises the loop as interleaved loads, which it does not on
@@ -243,8 +233,8 @@ def _wave_rows(waves, speeds):
     """
     n = waves.shape[2]
     rows = np.empty((6, n))
-    wf = _flat(waves)
-    sf = _flat(speeds)
+    wf = fortran_flat(waves)
+    sf = fortran_flat(speeds)
     w1h, w1hu, w2h, w2hu, s1, s2 = rows[0], rows[1], rows[2], rows[3], rows[4], rows[5]
     for j in range(n):
         w1h[j] = wf[4 * j]
@@ -317,10 +307,10 @@ def _update_two_by_two(q, waves, speeds, amdq, apdq, dtdx, limiter, fwave, posit
     corr_h = np.empty(m - 1)
     corr_hu = np.empty(m - 1)
     _corrections(waves, speeds, first, last, dtdx, limiter, fwave, corr_h, corr_hu)
-    qf = _flat(q)
-    result = _cell_update(qf, _flat(amdq), _flat(apdq), corr_h, corr_hu, first, last, dtdx,
-                          positive)
-    if not q.flags.f_contiguous:  # qf was a copy
+    qf = fortran_flat(q)
+    result = _cell_update(qf, fortran_flat(amdq), fortran_flat(apdq), corr_h, corr_hu, first,
+                          last, dtdx, positive)
+    if not is_view(qf, q):  # qf was a copy
         for i in range(first, last):
             q[0, i] = qf[2 * i]
             q[1, i] = qf[2 * i + 1]

@@ -23,6 +23,7 @@ import numpy as np
 from clawlike.driver_codes import DriverForm
 from clawlike.errors import ClawlikeInputError
 from clawlike.jit import njit
+from clawlike.layout import fortran_flat, is_view
 from clawlike.registry import register_source
 from clawlike.source_base import SourceContext, SourceTerm
 from clawlike.sources.friction_integrators import (
@@ -107,12 +108,13 @@ def coulomb_momentum(h, hu, drive, resist, from_rest, dry_tolerance, dt):
 def _coulomb_kernel(q, lo, hi, drive, resist, from_rest, dry_tolerance, dt):
     """:meth:`CoulombFriction.step_exact` on cells ``lo:hi`` of ``q`` (Numba), in place.
 
-    For a Fortran-ordered (h, hu) ``q`` (a Simulation's), through a flat view starting at cell
+    For a Fortran-ordered (h, hu) ``q`` (a Simulation's), through its flat view from cell
     ``lo``, which LLVM vectorises (the flagship's friction per step 1.48 -> 0.98 µs);
     else cell by cell. The same numbers either way (:func:`coulomb_momentum`).
     """
-    if q.flags.f_contiguous and q.shape[0] == 2:
-        cells = np.ascontiguousarray(q.T).reshape(q.size)[2 * lo:2 * hi]
+    flat = fortran_flat(q)
+    if q.shape[0] == 2 and is_view(flat, q):
+        cells = flat[2 * lo:2 * hi]
         for k in range(hi - lo):
             cells[2 * k + MOMENTUM] = coulomb_momentum(
                 cells[2 * k + DEPTH], cells[2 * k + MOMENTUM], drive, resist, from_rest,
@@ -131,7 +133,6 @@ def coulomb_driver_step(q, aux, lo, hi, t, dt, dx, params, state, budget):
     return 0
 
 
-
 @njit(cache=True)
 def coulomb_integrator_driver_step(q, aux, lo, hi, t, dt, dx, params, state, budget):
     """:meth:`CoulombFriction.step_integrator` for the compiled step driver:
@@ -148,6 +149,7 @@ def pouliquen_driver_step(q, aux, lo, hi, t, dt, dx, params, state, budget):
     constants = (params[0], params[1], params[2], params[3], params[4], params[5])
     pouliquen_trbdf2(q, lo, hi, constants, params[6], params[7], dt)
     return 0
+
 
 def _from_rest(drive: float, resist: float) -> float:
     """Acceleration of a cell starting from rest: sgn(a) max(|a| − f, 0) [m s-2]."""

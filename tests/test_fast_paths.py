@@ -37,13 +37,14 @@ def piecewise_flat(rng, aux):
 @pytest.mark.parametrize("dry", [False, True])
 @pytest.mark.parametrize("bed", ["varying", "piecewise-flat"])
 @pytest.mark.parametrize("order", ["C", "F"])
-def test_window_kernel_equals_interface_kernel(name, dry, bed, order, rng):
+@pytest.mark.parametrize("m", [2, 257])  # 2 cells: a (2, 1) output, which Numba types C-order
+def test_window_kernel_equals_interface_kernel(name, dry, bed, order, m, rng):
     """Random states; on a piecewise-flat bed the kernels' flat-bed branches (hydrostatic-hll's
     sonic pass) run too, beside its bed steps. The window kernel's outputs in both layouts:
     Fortran order is a Simulation's (hydrostatic-hll writes it through flat views), C order
     is copied back."""
     solver = riemann_solvers.get(name)()
-    q, aux = random_window(rng, solver.num_eqn, solver.num_aux, 257, dry)
+    q, aux = random_window(rng, solver.num_eqn, solver.num_aux, m, dry)
     if bed == "piecewise-flat" and solver.num_aux > 0:
         piecewise_flat(rng, aux)
     n = q.shape[1] - 1
@@ -57,7 +58,7 @@ def test_window_kernel_equals_interface_kernel(name, dry, bed, order, rng):
     for a, b in zip(out_a, out_b, strict=True):
         np.testing.assert_array_equal(a, b)
     assert smax == np.abs(out_a[1]).max()
-    if bed == "piecewise-flat" and name == "hydrostatic-hll":
+    if bed == "piecewise-flat" and name == "hydrostatic-hll" and m > 2:
         assert sonic_interfaces(q, aux, solver.g) > 0  # the sonic pass was exercised
 
 

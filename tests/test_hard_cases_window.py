@@ -152,11 +152,11 @@ def test_the_command_exits_3_and_keeps_the_frames_written(tmp_path, monkeypatch,
 
 
 def test_frozen_speeds_outside_the_window_are_their_maximum(rng):
-    """The window's block maxima (``_freeze``) against the plain definition, on random moves:
+    """The window's block maxima (``freeze_speeds``) against the plain definition, on random moves:
     after each move the returned speed is the largest recorded max|s| of the interfaces outside
     the new window (0 if none was recorded). Interfaces are recorded as they leave; the speeds
     of each window's solve are random."""
-    from clawlike.timeloop.window import FROZEN_BLOCK, NUM_GHOST, _freeze, frozen_speeds
+    from clawlike.timeloop.window import FROZEN_BLOCK, NUM_GHOST, freeze_speeds, frozen_speeds
 
     n = 7 * FROZEN_BLOCK + 13  # cells: partial blocks at both ends
     interfaces = n + 2 * NUM_GHOST - 1
@@ -176,7 +176,7 @@ def test_frozen_speeds_outside_the_window_are_their_maximum(rng):
             recorded[g] = np.abs(speeds[:, g - lo]).max()
         expected = max(recorded[:new_lo].max(initial=0.0),
                        recorded[new_hi + end:].max(initial=0.0))
-        outside = _freeze(frozen, speeds, lo, hi, new_lo, new_hi, outside)
+        outside = freeze_speeds(frozen, speeds, lo, hi, new_lo, new_hi, outside)
         assert outside == expected
         # and every recorded speed outside the new window is the one recorded last
         np.testing.assert_array_equal(frozen[0, :new_lo], recorded[:new_lo])

@@ -697,7 +697,8 @@ def _shallow_water_names():
     test, session 5: 12 of these 400 states, fluctuations off by up to 1.2): it measured the
     middle depth of its transonic test over the left bed for both waves and sent the bed part
     Z_p - s_p W_p of a transonic f-wave wholly right; fixed by measuring the 2-wave's over the
-    right bed (h_r - α_2) and the HLL split of the transonic wave."""
+    right bed (h_r - α_2, which also enters the test for the Einfeldt fallback) and the HLL split
+    of the transonic wave."""
     return [name for name, cls in riemann_solvers.items()
             if cls().num_eqn == 2 and "shallow" in cls.__module__]
 

@@ -41,6 +41,7 @@ import numpy as np
 
 from clawlike.driver_codes import BUDGET_KEYS
 from clawlike.provenance import __version__
+from clawlike.source_base import chosen_integrator
 from clawlike.timeloop.driver_template import AUX_FLAT, AUX_SLICE, BODY, HEADER, F, I
 from clawlike.timeloop.steady import takes_step_length
 
@@ -148,11 +149,9 @@ def _load_driver(text: str, modules: list[str]):
 
 
 def _source_form(src, memory, grid, integrator: str):
-    """A source's driver form for the run's ``integrator`` (the step ``advance_source`` of
-    :mod:`clawlike.source_base` takes), or None when that step runs in Python."""
-    chosen = integrator if integrator != "exact" and src.has_rhs else "exact"
-    if chosen == "exact" and not src.has_exact:
-        chosen = src.preferred_integrator()
+    """A source's driver form for the step it takes under the run's ``integrator``
+    (:func:`~clawlike.source_base.chosen_integrator`), or None when that step runs in Python."""
+    chosen = chosen_integrator(src, integrator)
     if chosen == "exact":
         make = getattr(src, "driver_form", None)
         return make(grid, memory) if make is not None else None

@@ -1,6 +1,7 @@
 """Setting up a run's numerics: the Riemann solver, the arrays, the compiled kernels.
 
-Everything here runs once, when a :class:`~clawlike.timeloop.Simulation` is built.
+Everything here runs once, when a :class:`~clawlike.timeloop.Simulation` is built, but
+:func:`flush_subnormals`, which the time loop calls at every output time.
 """
 
 from __future__ import annotations

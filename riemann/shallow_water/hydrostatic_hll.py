@@ -14,6 +14,7 @@ from typing import ClassVar
 import numpy as np
 
 from clawlike.jit import njit
+from clawlike.layout import fortran_flat, is_view
 from clawlike.registry import register_riemann
 from clawlike.riemann.compiled import (
     dispatcher,
@@ -31,7 +32,6 @@ from clawlike.riemann.shallow_water.common import (
     sonic_fluctuations,
 )
 from clawlike.riemann.shallow_water.hlle import hll_interface
-from clawlike.wavestep import fortran_flat
 
 __all__ = ["ShallowWaterHydrostaticHLL", "hydrostatic_depths", "hydrostatic_interface",
            "centred_source_cell"]
@@ -103,7 +103,7 @@ def _cell_rows(qf, bed, tol):
 
 
 @njit(cache=True, error_model="numpy")
-def _hll_rows(cells, wf, sf, af, pf, g, tol):
+def _hll_solves(cells, wf, sf, af, pf, g, tol):
     """:func:`hll_interface` on the reconstructed depths of interfaces i+1/2 (cells i, i+1).
 
     Writes interface i's waves, speeds and fluctuations into the Fortran-order flat
@@ -131,7 +131,7 @@ def _flat_bed_sonic_pass(cells, sf, af, pf, g, tol):
     """The flat-bed sonic part of :func:`hydrostatic_interface`, as a pass after the HLL solves.
 
     Where b_i = b_{i+1} and s_1 < 0 < s_2 the fluctuations (flat outputs as in
-    :func:`_hll_rows`) go through
+    :func:`_hll_solves`) go through
     :func:`~clawlike.riemann.shallow_water.common.sonic_fluctuations` with the arguments
     :func:`hydrostatic_interface` gives it, so the result is the same bit for bit.
 
@@ -160,20 +160,21 @@ def _hydrostatic_hll_window_kernel(q, aux, params, waves, speeds, amdq, apdq):
 
     Returns max|s| (NaN if a speed is NaN). The same numbers as the per-interface kernel,
     bit for bit (``tests/test_fast_paths.py``), computed in passes: the cells' h, hu, u, b
-    into rows (:func:`_cell_rows`), the HLL solves (:func:`_hll_rows`, vectorised), the
+    into rows (:func:`_cell_rows`), the HLL solves (:func:`_hll_solves`, vectorised), the
     flat-bed sonic fluctuations (:func:`_flat_bed_sonic_pass`) and the largest speed
     (:func:`largest_speed`). The arrays are read and written through their Fortran-order
-    flat views (:func:`~clawlike.wavestep.fortran_flat`): no copy for a Simulation's
-    arrays; other layouts are copied, and the results copied back.
+    flat views (:func:`~clawlike.layout.fortran_flat`): no copy for a Simulation's
+    arrays; where a flat array is a copy (:func:`~clawlike.layout.is_view`) the results
+    are copied back.
     """
     g, tol = gravity_and_tolerance(params)
     cells = _cell_rows(fortran_flat(q), aux[BED], tol)
     wf, sf = fortran_flat(waves), fortran_flat(speeds)
     af, pf = fortran_flat(amdq), fortran_flat(apdq)
-    _hll_rows(cells, wf, sf, af, pf, g, tol)
+    _hll_solves(cells, wf, sf, af, pf, g, tol)
     _flat_bed_sonic_pass(cells, sf, af, pf, g, tol)
-    if not (waves.flags.f_contiguous and speeds.flags.f_contiguous
-            and amdq.flags.f_contiguous and apdq.flags.f_contiguous):
+    if not (is_view(wf, waves) and is_view(sf, speeds) and is_view(af, amdq)
+            and is_view(pf, apdq)):
         _unflatten_two_wave_results(wf, sf, af, pf, waves, speeds, amdq, apdq)
     return largest_speed(speeds[0], speeds[1])
 

@@ -64,14 +64,13 @@ def phi_of_projection(dot: float, wnorm2: float, limiter: int) -> float:
     the wrong ratio, are then not selected).
     """
     van_leer = limiter == 3
-    ratio = ((dot + abs(dot)) if van_leer else dot) / ((wnorm2 + abs(dot)) if van_leer
+    # van Leer's φ itself for van Leer, else θ
+    theta = ((dot + abs(dot)) if van_leer else dot) / ((wnorm2 + abs(dot)) if van_leer
                                                        else wnorm2)
-    theta = ratio
     minmod = max(0.0, min(1.0, theta))
     superbee = max(0.0, min(1.0, 2.0 * theta), min(2.0, theta))
-    vanleer = ratio
     mc = max(0.0, min((1.0 + theta) / 2.0, 2.0, 2.0 * theta))
-    phi = vanleer if limiter == 3 else mc
+    phi = theta if van_leer else mc
     phi = superbee if limiter == 2 else phi
     phi = minmod if limiter == 1 else phi
     phi = 1.0 if limiter == 0 else phi

@@ -118,27 +118,12 @@ def max_speed(smax, nan_seen, s1, s2):
 def largest_speed(s1, s2):
     """max over i of |s1[i]| and |s2[i]| (0 if empty), NaN if any entry is NaN.
 
-    The value of a chain of :func:`max_speed` over the same entries, taken in four
-    independent chains (a max does not depend on the order of its terms once NaN is
-    excluded), which runs about four times faster than one chain.
+    The :func:`max_speed` chain as a pass of its own after a window's solve, whose loop
+    it would keep from being vectorised. (Four independent chains measured no faster:
+    313 against 298 ns for 470 interfaces.)
     """
-    n = s1.shape[0]
-    a = b = c = d = 0.0
+    smax = 0.0
     nan_seen = False
-    k = 0
-    while k + 1 < n:
-        x, y, z, w = abs(s1[k]), abs(s2[k]), abs(s1[k + 1]), abs(s2[k + 1])
-        a = x if x > a else a
-        b = y if y > b else b
-        c = z if z > c else c
-        d = w if w > d else d
-        nan_seen = nan_seen | (x != x) | (y != y) | (z != z) | (w != w)
-        k += 2
-    if k < n:
-        x, y = abs(s1[k]), abs(s2[k])
-        a = x if x > a else a
-        b = y if y > b else b
-        nan_seen = nan_seen | (x != x) | (y != y)
-    if nan_seen:
-        return np.nan
-    return max(max(a, b), max(c, d))
+    for i in range(s1.shape[0]):
+        smax, nan_seen = max_speed(smax, nan_seen, s1[i], s2[i])
+    return np.nan if nan_seen else smax

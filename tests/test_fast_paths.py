@@ -125,7 +125,7 @@ def test_window_kernel_on_uniform_runs_equals_interface_kernel(name, rng):
 
 @pytest.mark.parametrize("n", [0, 1, 2, 3, 8, 9])
 def test_largest_speed_is_the_largest_absolute_speed(n, rng):
-    """The four-chain reduction of the window kernels against NumPy's max of |s|, any length;
+    """The window kernels' largest-speed pass against NumPy's max of |s|, any length;
     NaN anywhere (either row, odd or even position) gives NaN."""
     from clawlike.riemann.compiled import largest_speed
 

@@ -258,8 +258,7 @@ def flush_subnormals(values: np.ndarray, compiled: bool = False) -> bool:
     about 20 µs against 60 µs for NumPy's check and flush of a 2 x 20,000 state), else NumPy.
     """
     if compiled and (values.flags.f_contiguous or values.flags.c_contiguous):
-        flat = values.T.reshape(-1) if values.flags.f_contiguous else values.reshape(-1)
-        return bool(_flush_flat(flat))
+        return bool(_flush_flat(values.ravel(order="K")))  # a view: memory order
     finite = bool(np.isfinite(values).all())
     values[np.abs(values) < SMALLEST_NORMAL] = 0.0
     return finite

@@ -90,6 +90,8 @@ TESTS_FOR = (
      "tests/test_friction_integrators.py tests/test_compiled_step.py"),
     ("sources/friction_integrators.py", "tests/test_friction_integrators.py "
      "tests/test_mutation_killers.py tests/test_granular_sources.py tests/test_pouliquen.py"),
+    ("sources/pouliquen_trbdf2.py", "tests/test_friction_integrators.py tests/test_pouliquen.py "
+     "tests/test_compiled_step.py"),
     ("riemann/acoustics*.py", "tests/test_acoustics_solver.py tests/test_riemann_contract.py "
      "tests/test_variable_coefficients.py tests/test_mutation_killers.py tests/test_numerics.py"),
     ("riemann/euler*.py", "tests/test_euler.py tests/test_riemann_contract.py "
@@ -320,7 +322,8 @@ FIRST = (("*/augmented.py", "augmented"), ("*/fwave.py", "fwave"), ("*/hlle.py",
          ("*/roe.py", "roe"), ("*/hydrostatic_hll.py", "hydrostatic"),
          ("*/acoustics_variable.py", "variable"), ("*/acoustics.py", "acoustics"),
          ("*/burgers.py", "burgers"), ("*/advection.py", "advection"), ("*/euler*.py", "euler"),
-         ("*/friction_integrators.py", "friction"), ("*/after_step.py", "after_step"))
+         ("*/friction_integrators.py", "friction"),
+         ("*/pouliquen_trbdf2.py", "pouliquen"), ("*/after_step.py", "after_step"))
 
 
 def first_keywords(path: str) -> str:

@@ -26,11 +26,8 @@ from clawlike.jit import njit
 from clawlike.layout import fortran_flat, is_view
 from clawlike.registry import register_source
 from clawlike.source_base import SourceContext, SourceTerm
-from clawlike.sources.friction_integrators import (
-    INTEGRATOR_CODES,
-    coulomb_integrate,
-    pouliquen_trbdf2,
-)
+from clawlike.sources.friction_integrators import INTEGRATOR_CODES, coulomb_integrate
+from clawlike.sources.pouliquen_trbdf2 import pouliquen_trbdf2
 
 __all__ = ["CoulombFriction", "PouliquenFriction", "coulomb_velocity_update", "POULIQUEN_BETA",
            "coulomb_driver_step", "coulomb_integrator_driver_step", "pouliquen_driver_step"]
@@ -312,7 +309,7 @@ class PouliquenFriction(SourceTerm):
     with s(u) = u / √(u² + u_r²). Cells with h ≤ h_dry get ψ = 0.
 
     TR-BDF2 is the term's own compiled per-cell kernel
-    (:func:`~clawlike.sources.friction_integrators.pouliquen_trbdf2`): h is
+    (:func:`~clawlike.sources.pouliquen_trbdf2.pouliquen_trbdf2`): h is
     constant over the step, so each implicit stage is a scalar Newton
     iteration on the analytic ∂ψ_hu/∂hu.
 

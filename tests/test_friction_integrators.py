@@ -147,11 +147,12 @@ def test_pouliquen_trbdf2_stages_are_solved_to_round_off():
 
 
 @pytest.mark.validation
-def test_pouliquen_trbdf2_in_pairs_is_each_cells_own_solve():
-    """The kernel takes wet cells two at a time (interleaved Newton iterations); each cell
-    gets the numbers of its own solve: a layer of 51 cells with dry ones among them (odd
-    counts leave a lone cell) equals, bitwise, the kernel applied cell by cell, and the
-    stage equations solved by Brent's method to 1e-12."""
+def test_pouliquen_trbdf2_over_many_cells_is_each_cells_own_solve():
+    """The kernel iterates all wet cells together, in passes over arrays, and moves the
+    cells still iterating to the front when fewer than half are left; each cell gets the
+    numbers of its own solve: a layer of 51 cells with dry ones among them equals,
+    bitwise, the kernel applied cell by cell, and the stage equations solved by Brent's
+    method to 1e-12."""
     src = PouliquenFriction(g=G, slope=10.0)
     rng = np.random.default_rng(7)
     h = rng.uniform(0.002, 0.2, 51)
@@ -187,7 +188,7 @@ def test_generic_trbdf2_refuses_to_return_an_unconverged_stage():
 
 def test_pouliquen_analytic_derivative_matches_a_difference_quotient():
     """The analytic ∂ψ/∂m used by Newton equals a central difference (h = 1e-7·m)."""
-    from clawlike.sources.friction_integrators import _pouliquen_rhs
+    from clawlike.sources.pouliquen_trbdf2 import pouliquen_rhs
 
     src = PouliquenFriction(g=G, slope=20.0, theta1=21.0, theta2=33.0)
     theta = math.radians(src.slope)
@@ -196,9 +197,9 @@ def test_pouliquen_analytic_derivative_matches_a_difference_quotient():
     for h, u in ((0.01, 0.3), (0.1, -0.05), (0.02, 2e-3)):
         k = POULIQUEN_BETA / (src.L_d * src.d) * h * math.sqrt(G * h)
         m, step = h * u, 1e-7 * abs(h * u)
-        plus = _pouliquen_rhs(m + step, h, k, c)[0]
-        minus = _pouliquen_rhs(m - step, h, k, c)[0]
-        psi, dpsi = _pouliquen_rhs(m, h, k, c)
+        plus = pouliquen_rhs(m + step, h, k, c)[0]
+        minus = pouliquen_rhs(m - step, h, k, c)[0]
+        psi, dpsi = pouliquen_rhs(m, h, k, c)
         assert psi == pytest.approx(
             src.rhs(np.array([[h], [m]]), None, np.zeros(1), 0.0)[1, 0], rel=1e-13)
         assert dpsi == pytest.approx((plus - minus) / (2 * step), rel=1e-5)

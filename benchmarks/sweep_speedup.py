@@ -13,7 +13,8 @@ With ``--user``, the issue-#11 measure instead: the 200-member μ–L_s sweep at
 as a user runs it, ``clawlike sweep sedimenting-collapse --vary mu=0.3:0.5:20 --vary
 Ls=0.1:0.3:10 --set dx=0.002 --workers 2 -o FILE``, against (sum of the members' own run
 times)/2 plus one start-up of the command (the same command with a single member, less
-that member's run time). Target: ≤ 1.3x that, plus the start-up.
+that member's run time), the fastest of ``--repeat`` runs of each command. Target: ≤ 1.3x
+that, plus the start-up.
 """
 
 from __future__ import annotations
@@ -60,19 +61,30 @@ def cli_sweep(vary: list[str], workdir: Path, name: str) -> tuple[float, float]:
         return wall, float(ds["wall_time_s"].sum())
 
 
-def user_sweep(markdown: str | None) -> None:
-    """The 200-member μ-L_s sweep from the command line against its ideal on 2 workers."""
+def user_sweep(markdown: str | None, repeat: int) -> None:
+    """The 200-member μ-L_s sweep from the command line against its ideal on 2 workers.
+
+    Each command runs ``repeat`` times, the two alternating; the fastest of each is
+    taken (the start-up is a difference of two wall times, so one slow start-up moves
+    the ratio by 0.2).
+    """
     clawlike.run(PROBLEM, dx=0.05)  # the kernels' cache is warm, as after any first use
     load_before = load()
+    ones, maps = [], []
     with tempfile.TemporaryDirectory() as tmp:
-        one_wall, one_member = cli_sweep(["--vary", "mu=0.4"], Path(tmp), "one.nc")
-        wall, members = cli_sweep(["--vary", "mu=0.3:0.5:20", "--vary", "Ls=0.1:0.3:10"],
-                                  Path(tmp), "map.nc")
-    startup = one_wall - one_member
+        for _ in range(repeat):
+            ones.append(cli_sweep(["--vary", "mu=0.4"], Path(tmp), "one.nc"))
+            maps.append(cli_sweep(["--vary", "mu=0.3:0.5:20", "--vary", "Ls=0.1:0.3:10"],
+                                  Path(tmp), "map.nc"))
+    startup = min(wall - member for wall, member in ones)
+    wall, members = min(maps)
     ideal = members / 2 + startup
     ratio = (wall - startup) / (members / 2)
+    every = ", ".join(f"{(w - startup) / (m / 2):.2f}" for w, m in maps)
     lines = [
         "# 200-member μ-L_s sweep from the command line (`benchmarks/sweep_speedup.py --user`)",
+        "",
+        f"Fastest of {repeat} runs of each command.",
         "",
         "| quantity | value |",
         "|---|---|",
@@ -82,6 +94,7 @@ def user_sweep(markdown: str | None) -> None:
         f"| ideal: members / 2 + start-up [s] | {ideal:.3f} |",
         f"| (wall − start-up) / (members / 2) | {ratio:.2f} (target ≤ 1.3) |",
         "",
+        f"The ratio of every sweep run against the fastest start-up: {every}.",
         f"Load average before: {load_before}; after: {load()}.",
     ]
     text = "\n".join(lines) + "\n"
@@ -98,7 +111,7 @@ def main() -> None:
                         help="the 200-member command-line sweep of issue #11 instead")
     args = parser.parse_args()
     if args.user:
-        user_sweep(args.markdown)
+        user_sweep(args.markdown, max(args.repeat, 1))
         return
 
     clawlike.run(PROBLEM, dx=0.05)  # load the compiled kernels before any timing

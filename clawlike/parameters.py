@@ -65,9 +65,19 @@ def value_type(hint: Any) -> type:
     """The concrete type behind an annotation: ``int | None`` -> int, ``tuple[float, ...]``
     -> tuple, a class -> itself; anything else -> object.
 
+    Cached per annotation (every parameter of every problem built asks it, 60 times per
+    ``clawlike.simulation`` of the flagship; a sweep builds one per member).
+
     >>> value_type(int | None), value_type(tuple[float, ...]), value_type(str)
     (<class 'int'>, <class 'tuple'>, <class 'str'>)
     """
+    try:
+        return _cached_value_type(hint)
+    except TypeError:  # an annotation that cannot be hashed
+        return _value_type(hint)
+
+
+def _value_type(hint: Any) -> type:
     args = [a for a in typing.get_args(hint) if a is not type(None)]
     origin = typing.get_origin(hint)
     if origin in (typing.Union, types.UnionType) and len(args) == 1:
@@ -75,6 +85,9 @@ def value_type(hint: Any) -> type:
     if origin is not None and isinstance(origin, type):
         return origin
     return hint if isinstance(hint, type) else object
+
+
+_cached_value_type = functools.cache(_value_type)
 
 
 def _as_float(name: str, value: Any, what: str) -> float:

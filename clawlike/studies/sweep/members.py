@@ -115,11 +115,15 @@ def members_path(output: str | Path) -> Path:
 
 
 def write_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a rename: a reader sees the old file or the new one.
+
+    Not fsynced: a member file is a resume aid, and one lost or truncated by a power cut
+    fails to parse and is run again by ``--resume``; an fsync per member cost about 1 ms
+    here (more on network file systems), for every member of a sweep.
+    """
     tmp = path.with_name(path.name + ".tmp")
     with open(tmp, "w") as fh:
         fh.write(text)
-        fh.flush()
-        os.fsync(fh.fileno())
     os.replace(tmp, path)
 
 

@@ -63,13 +63,15 @@ def positive(default: float, *, units: str = "1", help: str = "",
 
 def value_type(hint: Any) -> type:
     """The concrete type behind an annotation: ``int | None`` -> int, ``tuple[float, ...]``
-    -> tuple, a class -> itself; anything else -> object.
+    -> tuple, a class -> itself; anything else (``int | str`` too) -> object.
 
     Cached per annotation (every parameter of every problem built asks it, 60 times per
     ``clawlike.simulation`` of the flagship; a sweep builds one per member).
 
     >>> value_type(int | None), value_type(tuple[float, ...]), value_type(str)
     (<class 'int'>, <class 'tuple'>, <class 'str'>)
+    >>> value_type(int | str), value_type(typing.Union[int, str])
+    (<class 'object'>, <class 'object'>)
     """
     try:
         return _cached_value_type(hint)
@@ -80,8 +82,9 @@ def value_type(hint: Any) -> type:
 def _value_type(hint: Any) -> type:
     args = [a for a in typing.get_args(hint) if a is not type(None)]
     origin = typing.get_origin(hint)
-    if origin in (typing.Union, types.UnionType) and len(args) == 1:
-        return value_type(args[0])
+    if origin in (typing.Union, types.UnionType):
+        # ``typing.Union[int, str]`` and ``int | str`` are equal keys of the cache: one answer
+        return value_type(args[0]) if len(args) == 1 else object
     if origin is not None and isinstance(origin, type):
         return origin
     return hint if isinstance(hint, type) else object

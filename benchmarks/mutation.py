@@ -90,8 +90,8 @@ TESTS_FOR = (
      "tests/test_friction_integrators.py tests/test_compiled_step.py"),
     ("sources/friction_integrators.py", "tests/test_friction_integrators.py "
      "tests/test_mutation_killers.py tests/test_granular_sources.py tests/test_pouliquen.py"),
-    ("sources/pouliquen_trbdf2.py", "tests/test_friction_integrators.py tests/test_pouliquen.py "
-     "tests/test_compiled_step.py"),
+    ("sources/pouliquen_trbdf2.py", "tests/test_pouliquen_kernel.py "
+     "tests/test_friction_integrators.py tests/test_pouliquen.py tests/test_compiled_step.py"),
     ("riemann/acoustics*.py", "tests/test_acoustics_solver.py tests/test_riemann_contract.py "
      "tests/test_variable_coefficients.py tests/test_mutation_killers.py tests/test_numerics.py"),
     ("riemann/euler*.py", "tests/test_euler.py tests/test_riemann_contract.py "

@@ -173,6 +173,35 @@ def test_pouliquen_trbdf2_over_many_cells_is_each_cells_own_solve():
     assert np.all(together[1, ~wet] == 0.0)
 
 
+@pytest.mark.validation
+def test_pouliquen_trbdf2_cells_stopping_below_the_friction_angle_against_brent():
+    """Slow cells (|u| ≤ 1.5 cm/s) on a slope below θ1 (10° < 21°), a sharp regularised
+    sign (u_r = 1e-6 m/s) and a long step (Δt = 0.1 s): the compiled step equals the two
+    stage equations solved by Brent's method, to 1e-12 relative (atol 1e-16), as above.
+
+    These are stages the tests above do not reach. A cell that stops within the step ends
+    at the creep velocity of the regularised sign, where tanθ = tanθ1 s(u), that is
+    u_c = u_r s/√(1 − s²) with s = tanθ/tanθ1 (0.52 u_r): the root is tiny (|m| ~ h u_r, and
+    the stop rules are relative to it) and lies where ∂ψ/∂m ~ 1/u_r, so Newton steps leave
+    the bracket and the solve goes on by bisection, some cells until the bracket is narrow.
+    (The other cells, started uphill, are carried past rest by the trapezoidal stage, which
+    averages the accelerations before and after the stop, to u ≈ 5 cm/s.) The second
+    assertion checks that a third of the cells are of the first kind: Brent's roots within
+    10 % of u_c."""
+    src = PouliquenFriction(g=G, slope=10.0, velocity_scale=1e-6)
+    rng = np.random.default_rng(4)
+    h = rng.uniform(0.002, 0.2, 60)
+    hu = h * rng.uniform(-0.015, 0.015, 60)
+    ctx = _layer(h, hu)
+    advance_source(src, ctx, 0.0, 0.1, "trbdf2")
+    expected = np.array([_trbdf2_by_root_finding(src, hk, mk, 0.1)
+                         for hk, mk in zip(h, hu, strict=True)])
+    np.testing.assert_allclose(ctx.q[1], expected, rtol=1e-12, atol=1e-16)
+    s = math.tan(math.radians(src.slope)) / math.tan(math.radians(src.theta1))
+    creep = src.velocity_scale * s / math.sqrt(1.0 - s * s)
+    assert np.sum(np.abs(expected / h - creep) <= 0.1 * creep) >= 20
+
+
 def test_generic_trbdf2_refuses_to_return_an_unconverged_stage():
     """The generic block-Newton (user sources) on the same cell as above, where its
     plain Newton cycles: it must stop the run with a message, not return a value

@@ -129,3 +129,17 @@ def test_kernel_is_the_scalar_solve_cell_by_cell(slope, velocity_scale, dt):
         assert np.array_equal(q[0], h)
         assert np.array_equal(q[1].view(np.int64), expected.view(np.int64)), (
             n, np.flatnonzero(q[1] != expected))
+
+
+@pytest.mark.validation
+def test_kernel_brackets_each_stage_as_documented():
+    """A cell where the width of the bracket [rhs − coef B, rhs + coef B], with
+    B = h g (|sinθ| + tanθ2 cosθ), decides the last bit: a wider one (tanθ2/cosθ,
+    mutation run 9's survivor 88:49) ends one ulp away. Found by comparing that mutant
+    with the kernel on 9,650 cells: 3 differed, this is one of them."""
+    src = PouliquenFriction(g=9.81, slope=35.0)
+    constants, beta_over_ld = src._kernel_constants
+    h, hu, dt = 0.1007463943917728, 0.03887248206616245, 0.1
+    q = np.array([[h], [hu]])
+    pouliquen_trbdf2(q, 0, 1, constants, beta_over_ld, src.dry_tolerance, dt)
+    assert q[1, 0] == _reference_step(h, hu, dt, constants, beta_over_ld)

@@ -84,7 +84,7 @@ def user_sweep(markdown: str | None, repeat: int) -> None:
     lines = [
         "# 200-member μ-L_s sweep from the command line (`benchmarks/sweep_speedup.py --user`)",
         "",
-        f"Fastest of {repeat} runs of each command.",
+        f"The start-up and the sweep are each the fastest of {repeat} runs of their own command.",
         "",
         "| quantity | value |",
         "|---|---|",

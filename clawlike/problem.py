@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import abc
 import dataclasses
+import functools
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, ClassVar
@@ -142,11 +143,13 @@ class Problem(abc.ABC):
 
     # -- construction from user input ---------------------------------------------------
     @classmethod
+    @functools.cache  # per class: every construction checks it (0.1 ms of a sweep member)
     def check_is_dataclass(cls) -> None:
         """Refuse a subclass that declares parameters but is not a dataclass itself.
 
         Without ``@dataclass`` the :func:`parameter` s of a subclass stay plain
         class attributes: they are not fields, so ``--set`` would not know them.
+        A class that passes is remembered (a refusal is not: it raises each time).
 
         Raises
         ------

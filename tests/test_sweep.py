@@ -206,3 +206,24 @@ def test_dask_local_cluster_gives_the_same_numbers(serial):
     pytest.importorskip("dask.distributed")
     distributed = sweep(PROBLEM, {"a": [3, 5]}, COARSE, workers=2, scheduler="local")
     assert equal_members(serial, distributed)
+
+
+def test_resumed_members_keep_every_bit_of_their_profiles(tmp_path):
+    """Member files (profiles as base64 float64, or the lists of earlier versions) are
+    read back bit for bit: a sweep assembled from them alone equals the one that ran."""
+    out = tmp_path / "kept.nc"
+    ran = sweep(PROBLEM, {"a": [3, 5]}, COARSE, workers=1, output=out, keep_members=True)
+    directory = members_path(out)
+    first = directory / "member-00000.json"
+    stored = json.loads(first.read_text())
+    assert set(stored["profiles"]) == {"surface", "b"}
+    assert all(set(p) == {"float64_le_base64"} for p in stored["profiles"].values())
+    surface = ran["surface"].sel(a=3.0).values
+    stored["profiles"] = {"surface": surface.tolist(), "b": ran["b"].sel(a=3.0).values.tolist()}
+    first.write_text(json.dumps(stored))  # the form earlier versions wrote
+    out.unlink()
+    resumed = sweep(PROBLEM, {"a": [3, 5]}, COARSE, workers=1, output=out, resume=True)
+    assert resumed.attrs["members_computed"] == 0 and resumed.attrs["members_reused"] == 2
+    assert equal_members(ran, resumed, ignore=())
+    with xr.open_dataset(out) as reread:
+        assert equal_members(ran, reread, ignore=())

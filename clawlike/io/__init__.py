@@ -8,6 +8,8 @@ metadata
     CF metadata: variable names, units, long names, global attributes
 writer
     the frame writer (each frame synced before its checkpoint)
+classic
+    :func:`write_classic`: an in-memory dataset to a classic file, in one define phase
 reader
     checked opening, complete frames, :func:`open_run`, :func:`describe_file`
 dataset

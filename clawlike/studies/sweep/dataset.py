@@ -14,7 +14,8 @@ import numpy as np
 from clawlike.api import configure
 from clawlike.errors import ClawlikeInputError
 from clawlike.grid import Grid
-from clawlike.io.metadata import CONVENTIONS, FILE_FORMAT, attribute_value, field_metadata
+from clawlike.io.classic import write_classic
+from clawlike.io.metadata import CONVENTIONS, attribute_value, field_metadata
 from clawlike.provenance import __version__
 from clawlike.registry import problems
 from clawlike.settings import SETTING_HELP
@@ -63,12 +64,14 @@ _SETTING_UNITS = {"dx": "m", "t_final": "s", "dt_max": "s", "dt_initial": "s"}
 
 
 def write_dataset(ds, output: Path) -> None:
+    """Write the sweep's dataset to ``output``: a temporary file, fsynced, then renamed.
+
+    Written by :func:`clawlike.io.classic.write_classic` (what xarray's
+    ``to_netcdf`` writes, in one define phase); coordinates and ``x_bnds``
+    carry no ``_FillValue``.
+    """
     tmp = output.with_name(output.name + ".tmp")
-    encoding = {name: {"_FillValue": None} for name in (*ds.coords, "x_bnds") if name in ds}
-    # xarray names netCDF4's NETCDF3_64BIT_OFFSET (the project's FILE_FORMAT) NETCDF3_64BIT
-    ds.to_netcdf(
-        tmp, format=FILE_FORMAT.removesuffix("_OFFSET"), engine="netcdf4", encoding=encoding
-    )
+    write_classic(ds, tmp, no_fill=(*ds.coords, "x_bnds"))
     with open(tmp, "rb+") as fh:
         os.fsync(fh.fileno())
     os.replace(tmp, output)
@@ -141,10 +144,11 @@ def _profile_variables(plan: SweepPlan, problem_cls: type, records: Mapping[int,
     data, coords = {}, {}
     for name in names:
         array = np.full((*plan.shape, length), np.nan)
+        rows = array.reshape(plan.size, length)  # a view: member ``flat`` is row ``flat``
         for flat, record in records.items():
             profile = record.get("profiles", {}).get(name)
             if profile is not None:
-                array[np.unravel_index(flat, plan.shape)][: len(profile)] = profile
+                rows[flat, : len(profile)] = profile
         units, long_name, standard_name = field_metadata(name, problem_cls)
         attrs = {"units": units, "long_name": f"final {long_name}"}
         if standard_name:
@@ -159,8 +163,9 @@ def _profile_variables(plan: SweepPlan, problem_cls: type, records: Mapping[int,
         data["x_bnds"] = (("x", "nv"), np.stack([edges[:-1], edges[1:]], axis=1), {"units": "m"})
     else:
         centres = np.full((*plan.shape, length), np.nan)
+        rows = centres.reshape(plan.size, length)
         for flat, grid in grids.items():
-            centres[np.unravel_index(flat, plan.shape)][: grid.num_cells] = grid.centers
+            rows[flat, : grid.num_cells] = grid.centers
         data["x_member"] = (
             dims,
             centres,
@@ -186,10 +191,11 @@ def _summary_variable(plan: SweepPlan, records: Mapping[int, dict], key: str):
                                     for v in present)
     array = np.full(plan.shape, MISSING_COUNT if integer else np.nan,
                     dtype=np.int32 if integer else np.float64)
+    flat_view = array.reshape(-1)  # C order: member ``flat`` is element ``flat``
     for flat, record in records.items():
         value = record.get("summary", {}).get(key)
         if value is not None:
-            array[np.unravel_index(flat, plan.shape)] = value
+            flat_view[flat] = value
     units, long_name = _summary_metadata(key)
     attrs = {"units": units, "long_name": long_name}
     if integer and (array == MISSING_COUNT).any():
@@ -214,7 +220,7 @@ def assemble(plan: SweepPlan, records: Mapping[int, dict], history: str = ""):
         data[key] = _summary_variable(plan, records, key)
     error = np.full(plan.shape, "not run", dtype=object)
     for flat, record in records.items():
-        error[np.unravel_index(flat, plan.shape)] = record.get("error", "")
+        error.reshape(-1)[flat] = record.get("error", "")
     data["error"] = (
         plan.names,
         error,

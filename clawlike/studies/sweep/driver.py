@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import contextlib
-import json
 import os
 import shutil
 from collections.abc import Mapping, Sequence
@@ -21,6 +20,7 @@ from clawlike.studies.sweep.executors import dask, executor
 from clawlike.studies.sweep.members import (
     NO_FIELDS,
     member_file,
+    member_json,
     members_path,
     now,
     prepare_output,
@@ -119,7 +119,7 @@ def sweep(
             for flat, record in stream:
                 records[flat] = record
                 if directory is not None and not record.get("lost"):
-                    write_atomic(member_file(directory, flat), json.dumps(record))
+                    write_atomic(member_file(directory, flat), member_json(record))
                 if bar is not None:
                     bar.update(1)
     finally:

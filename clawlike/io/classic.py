@@ -1,0 +1,153 @@
+"""An in-memory xarray.Dataset written to a classic netCDF file in one define phase.
+
+``Dataset.to_netcdf`` defines and writes one variable at a time. In the classic
+format every definition after the first write reopens define mode, and the
+library then moves every byte already written to make room in the header: a
+200-member sweep (3.2 MB of profiles, 29 variables) took 0.11 s more to write
+than a 1-member one. :func:`write_classic` defines every dimension, variable
+and attribute first, then writes each variable's data once, with the library's
+prefill switched off (every byte is written by the data).
+
+It writes what ``to_netcdf(format="NETCDF3_64BIT")`` writes for the types the
+project's datasets hold, so that ``xarray.open_dataset`` reads back an identical
+dataset (``tests/test_classic_writer.py`` checks it against xarray's own writer):
+
+- float variables get ``_FillValue = NaN``, except those named in ``no_fill``;
+  a ``_FillValue`` attribute (an integer count's -1) becomes the variable's fill;
+- int64 data is stored as int32 when it fits, as xarray does for classic files;
+- strings (object or unicode arrays) are UTF-8 bytes in a character array whose
+  last dimension is ``string{N}``, N the longest encoded length (at least 1),
+  with ``_Encoding = "utf-8"``;
+- a bounds variable drops the attributes it shares, with equal values, with its
+  coordinate (units, long_name ...: CF has bounds inherit them);
+- non-index coordinates go to a variable's ``coordinates`` attribute when their
+  dimensions are among its own, and to the global ``coordinates`` attribute
+  otherwise.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from pathlib import Path
+
+import numpy as np
+
+from clawlike.io.metadata import FILE_FORMAT
+
+__all__ = ["write_classic"]
+
+
+#: The numeric types of the classic format (besides characters).
+_CLASSIC_NUMBERS = tuple(np.dtype(t) for t in ("f8", "f4", "i4", "i2", "i1"))
+
+
+def _characters(values: np.ndarray) -> np.ndarray:
+    """Strings of shape S as a (*S, N) array of single bytes, NUL-padded, UTF-8."""
+    encoded = [str(v).encode("utf-8") for v in values.ravel()]
+    width = max([1, *map(len, encoded)])
+    fixed = np.array(encoded, dtype=f"S{width}").reshape(values.shape)
+    return fixed[..., np.newaxis].view("S1")
+
+
+def _stored(name: str, values: np.ndarray) -> np.ndarray:
+    """The array as the classic format holds it (strings as characters, int64 as int32)."""
+    kind = values.dtype.kind
+    if kind in "OU":
+        return _characters(values)
+    if values.dtype == np.int64:
+        if values.size and not (np.iinfo(np.int32).min <= values.min()
+                                and values.max() <= np.iinfo(np.int32).max):
+            raise ValueError(f"{name}: int64 values outside the int32 range of a classic file")
+        return values.astype(np.int32)
+    if values.dtype in _CLASSIC_NUMBERS:
+        return values
+    raise TypeError(f"{name}: a classic netCDF file cannot hold dtype {values.dtype}")
+
+
+#: Attributes a CF bounds variable inherits from its coordinate (CF-1.11 §7.1).
+_INHERITED_BY_BOUNDS = ("units", "standard_name", "axis", "positive", "calendar", "long_name",
+                        "leap_month", "leap_year", "month_lengths")
+
+
+def _variable_attributes(ds, name: str) -> dict:
+    """``name``'s attributes, less those a bounds variable inherits from its coordinate."""
+    attrs = dict(ds.variables[name].attrs)
+    for parent in ds.variables.values():
+        if parent.attrs.get("bounds") == name:
+            for key in _INHERITED_BY_BOUNDS:
+                if key in attrs and key in parent.attrs and attrs[key] == parent.attrs[key]:
+                    del attrs[key]
+    return attrs
+
+
+def _coordinate_placement(ds) -> tuple[dict[str, str], str]:
+    """Each data variable's ``coordinates`` attribute, and the global one."""
+    extra = [name for name in ds.coords if name not in ds.dims]
+    placed: set[str] = set()
+    per_variable = {}
+    for name, var in ds.data_vars.items():
+        if "coordinates" in var.attrs:
+            continue
+        mine = [c for c in extra if set(ds[c].dims) <= set(var.dims)]
+        if mine:
+            per_variable[name] = " ".join(mine)
+            placed.update(mine)
+    return per_variable, " ".join(c for c in extra if c not in placed)
+
+
+def write_classic(ds, path: str | Path, *, no_fill: Iterable[str] = ()) -> None:
+    """Write ``ds`` (in memory) to ``path`` as a NETCDF3_64BIT_OFFSET file.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        Loaded data: float, int or string variables, any dimensions.
+    path : str or Path
+        The file to create (replaced if it exists).
+    no_fill : iterable of str
+        Float variables written without ``_FillValue`` (coordinates and their
+        bounds, which CF forbids to hold missing values).
+
+    Raises
+    ------
+    TypeError
+        A variable of a dtype the classic format cannot hold (bool, datetime ...).
+    """
+    import netCDF4
+
+    no_fill = set(no_fill)
+    coordinates, global_coordinates = _coordinate_placement(ds)
+    data = {name: _stored(name, ds.variables[name].values)
+            for name in (*ds.data_vars, *ds.coords)}
+    with netCDF4.Dataset(path, "w", format=FILE_FORMAT) as nc:
+        nc.set_fill_off()
+        for dim, size in ds.sizes.items():
+            nc.createDimension(dim, size)
+        for name, values in data.items():
+            _define(nc, name, ds.variables[name].dims, _variable_attributes(ds, name), values,
+                    no_fill, coordinates.get(name))
+        attrs = dict(ds.attrs)
+        if global_coordinates:
+            attrs["coordinates"] = global_coordinates
+        nc.setncatts(attrs)
+        for name, values in data.items():
+            nc[name][...] = values
+
+
+def _define(nc, name: str, dims: tuple[str, ...], attrs: dict, values: np.ndarray,
+            no_fill: set[str], coordinates: str | None) -> None:
+    """Create variable ``name`` (its string dimension too) with its attributes."""
+    fill = attrs.pop("_FillValue", None)
+    if values.dtype.kind == "S":
+        width = values.shape[-1]
+        dims = (*dims, f"string{width}")
+        if dims[-1] not in nc.dimensions:
+            nc.createDimension(dims[-1], width)
+        attrs["_Encoding"] = "utf-8"
+    elif values.dtype.kind == "f" and fill is None and name not in no_fill:
+        fill = np.nan
+    variable = nc.createVariable(name, values.dtype, dims,
+                                 fill_value=False if fill is None else fill)
+    if coordinates:
+        attrs["coordinates"] = coordinates
+    variable.setncatts(attrs)

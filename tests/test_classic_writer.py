@@ -1,0 +1,125 @@
+"""``clawlike.io.classic.write_classic`` against xarray's own classic-format writer.
+
+The reference is ``Dataset.to_netcdf(format="NETCDF3_64BIT")``, the writer the
+sweep used before: a file from either, opened with xarray, must give identical
+datasets (values, dtypes, attributes, encodings that decode the same), and the
+two files must hold the same dimensions, variables and attributes.
+"""
+
+from __future__ import annotations
+
+import netCDF4
+import numpy as np
+import pytest
+import xarray as xr
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from clawlike.io.classic import write_classic
+from clawlike.studies.sweep import sweep
+from clawlike.studies.sweep.dataset import write_dataset
+
+
+def reference_write(ds: xr.Dataset, path, no_fill=()) -> None:
+    encoding = {name: {"_FillValue": None} for name in no_fill}
+    ds.to_netcdf(path, format="NETCDF3_64BIT", engine="netcdf4", encoding=encoding)
+
+
+def file_structure(path) -> dict:
+    """Dimensions, variables (dtype, dims, attributes) and global attributes, as text."""
+    with netCDF4.Dataset(path) as nc:
+        def attrs(obj):
+            return {k: repr(obj.getncattr(k)) for k in obj.ncattrs()}
+
+        return {
+            "format": nc.data_model,
+            "dims": {name: len(dim) for name, dim in nc.dimensions.items()},
+            "vars": {name: (str(v.dtype), v.dimensions, attrs(v)) for name, v in nc.variables.items()},
+            "attrs": attrs(nc),
+        }
+
+
+def assert_same_as_xarray(ds: xr.Dataset, tmp_path, no_fill=()) -> None:
+    ours, theirs = tmp_path / "ours.nc", tmp_path / "theirs.nc"
+    write_classic(ds, ours, no_fill=no_fill)
+    reference_write(ds, theirs, no_fill=no_fill)
+    assert file_structure(ours) == file_structure(theirs)
+    with xr.open_dataset(ours) as a, xr.open_dataset(theirs) as b:
+        xr.testing.assert_identical(a.load(), b.load())
+        for name in a.variables:
+            assert a[name].dtype == b[name].dtype, name
+
+
+def mixed_dataset() -> xr.Dataset:
+    """Every kind of variable the project's datasets hold, with awkward values."""
+    counts = np.array([[3, -1], [7, 12]], dtype=np.int32)
+    return xr.Dataset(
+        {
+            "runout_m": (("mu", "name"), [[0.5, np.nan], [np.inf, -0.0]], {"units": "m"}),
+            "steps": (("mu", "name"), counts,
+                      {"units": "1", "_FillValue": np.int32(-1)}),
+            "big_count": (("mu",), np.array([1, 2**31 - 1], dtype=np.int64)),
+            "error": (("mu", "name"), np.array([["", "ValueError: é → ∞"], ["", ""]],
+                                               dtype=object), {"long_name": "error"}),
+            "label": (("name",), np.array(["short", "a longer label"], dtype="U")),
+            "surface": (("mu", "name", "x"), np.arange(12.0).reshape(2, 2, 3)),
+            "x_bnds": (("x", "nv"), np.arange(6.0).reshape(3, 2), {"units": "m"}),
+            "scalar": ((), 2.5, {"units": "s"}),
+        },
+        coords={
+            "mu": ("mu", [0.3, 0.4], {"units": "1"}),
+            "name": ("name", np.array(["coulomb", "pouliquen"], dtype=object)),
+            "x": ("x", [0.1, 0.2, 0.3], {"units": "m", "bounds": "x_bnds"}),
+            "x_member": (("mu", "x"), np.arange(6.0).reshape(2, 3)),
+        },
+        attrs={"title": "a test", "members": np.int32(4), "dx": 0.002, "note": "ünïcode"},
+    ).set_coords("x_bnds")
+
+
+def test_mixed_dataset_reads_back_as_xarrays_own_file(tmp_path):
+    assert_same_as_xarray(mixed_dataset(), tmp_path, no_fill=("mu", "x", "x_bnds", "x_member"))
+
+
+def test_float_variables_get_nan_fill_unless_named(tmp_path):
+    ds = mixed_dataset()
+    write_classic(ds, tmp_path / "a.nc", no_fill=("x",))
+    with netCDF4.Dataset(tmp_path / "a.nc") as nc:
+        assert np.isnan(nc["runout_m"].getncattr("_FillValue"))
+        assert "_FillValue" not in nc["x"].ncattrs()
+        assert nc["steps"].getncattr("_FillValue") == -1
+        assert nc["big_count"].dtype == np.int32
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(st.text(st.characters(blacklist_categories=("Cs",), blacklist_characters="\x00"),
+                        max_size=12), min_size=1, max_size=6))
+def test_any_strings_round_trip_as_xarray_writes_them(tmp_path_factory, texts):
+    ds = xr.Dataset({"error": (("member",), np.array(texts, dtype=object))})
+    assert_same_as_xarray(ds, tmp_path_factory.mktemp("strings"))
+
+
+@pytest.mark.parametrize("values, error", [
+    (np.array([True, False]), TypeError),
+    (np.array(["2020-01-01"], dtype="datetime64[ns]"), TypeError),
+    (np.array([2**40], dtype=np.int64), ValueError),
+])
+def test_types_a_classic_file_cannot_hold_are_refused(tmp_path, values, error):
+    with pytest.raises(error, match="v:"):
+        write_classic(xr.Dataset({"v": (("n",), values)}), tmp_path / "bad.nc")
+
+
+def test_sweep_files_are_xarrays_files(tmp_path):
+    """Sweeps with a string coordinate, a failed member and per-member grids."""
+    shared = sweep("dam-break", {"h_left": [2.0, 3.0], "solver": ["hlle", "no-such"]},
+                   {"nx": 20, "t_final": 0.1}, workers=1)
+    assert int(shared.attrs["members_failed"]) == 2
+    padded = sweep("dam-break", {"nx": [10, 14]}, {"t_final": 0.1}, workers=1)
+    assert "x_member" in padded
+    for ds in (shared, padded):
+        no_fill = (*ds.coords, "x_bnds")
+        write_dataset(ds, tmp_path / "ours.nc")
+        reference_write(ds, tmp_path / "theirs.nc", no_fill=[n for n in no_fill if n in ds])
+        assert file_structure(tmp_path / "ours.nc") == file_structure(tmp_path / "theirs.nc")
+        with xr.open_dataset(tmp_path / "ours.nc") as a, \
+                xr.open_dataset(tmp_path / "theirs.nc") as b:
+            xr.testing.assert_identical(a.load(), b.load())

@@ -24,7 +24,11 @@ where that middle depth is at or below the dry tolerance (before, only h_l + α_
 runs change at such interfaces (over a bed step by O(1); in a review's sample of 20,000 random
 bed-step states 368 changed their speeds, 17 of them with no transonic wave: h_r - α_2 < 0 there),
 on a flat bed by round-off. Every other solver, the flagship included, is bitwise that of version 4
-(the faster kernels of session 6 change no number).
+(the faster kernels of session 6 change no number);
+6 = session 8: Pouliquen TR-BDF2's second stage starts where its first stage last evaluated ψ
+(ψ and ∂ψ/∂m known there), not from the extrapolation mⁿ + (m* − mⁿ)/γ: the same roots to
+the Newton tolerance, 1.49e-14 relative at most on the README's collapse (round-off), with
+2.23 -> 1.25 evaluations of ψ per cell in that stage. Every other run is bitwise that of 5.
 """
 
 from __future__ import annotations
@@ -35,7 +39,7 @@ __all__ = ["NUMERICS_VERSION", "__version__", "differences", "versions"]
 __version__ = "0.1.0"
 
 #: Bump whenever results change (see the module docstring); documented in docs/model.md.
-NUMERICS_VERSION = 5
+NUMERICS_VERSION = 6
 
 
 def _installed(package: str) -> str:

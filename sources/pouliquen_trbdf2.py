@@ -33,8 +33,12 @@ from clawlike.sources.friction_integrators import (
 __all__ = ["pouliquen_rhs", "pouliquen_trbdf2"]
 
 DEPTH, MOMENTUM = 0, 1
-#: The Newton state of a cell, rows of the (4, n) state arrays.
+#: The Newton state of a cell, rows of the (4, n) state arrays: the iterate, the bracket,
+#: and the size of the last correction while the cell iterates; once it is done, that row
+#: holds the momentum where ψ was last evaluated (a fifth row for it measured 1.38x the
+#: kernel's time).
 M, LOWER, UPPER, PREVIOUS = 0, 1, 2, 3
+EVALUATED = PREVIOUS
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -154,20 +158,33 @@ def _newton_pass(n, state, new_state, done, psi, dpsi, rhs, coef):
         new_state[M, j] = m if was else new_m
         new_state[LOWER, j] = lower if was else new_lower
         new_state[UPPER, j] = upper if was else new_upper
-        new_state[PREVIOUS, j] = previous if was else new_previous
+        # a cell done here keeps, in place of the correction, where psi[j] was evaluated
+        new_state[PREVIOUS, j] = previous if was else (m if finished else new_previous)
         done[j] = was | finished
         left += 0 if was | finished else 1
     return left
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _finish(j, finished, state, cells, result, psi, dpsi, last, record):
+    """Write out cell j: its root and, if ``record``, where ψ was last evaluated with ψ
+    and ∂ψ/∂m there; +inf there for a cell stopped by the iteration limit (no such
+    point: +inf lies outside any bracket, so the next stage evaluates ψ itself)."""
+    cell = cells[j]
+    result[cell] = state[M, j]
+    if record:
+        last[0, cell] = state[EVALUATED, j] if finished else np.inf
+        last[1, cell], last[2, cell] = psi[j], dpsi[j]
+
+
 @njit(cache=True, error_model="numpy")
-def _compact(n, state, done, cells, result, rhs, h, k):
-    """Write the results of the done cells among the first n, move the others to the
-    front (state, rhs, h, k and their positions ``cells``); returns their number."""
+def _compact(n, state, done, cells, result, rhs, h, k, psi, dpsi, last, record):
+    """Write out the done cells among the first n (:func:`_finish`), move the others to
+    the front (state, rhs, h, k and their positions ``cells``); returns their number."""
     kept = 0
     for j in range(n):
         if done[j]:
-            result[cells[j]] = state[M, j]
+            _finish(j, True, state, cells, result, psi, dpsi, last, record)
         else:
             for row in range(4):
                 state[row, kept] = state[row, j]
@@ -178,13 +195,16 @@ def _compact(n, state, done, cells, result, rhs, h, k):
 
 
 @njit(cache=True, error_model="numpy")
-def _solve_stage(rhs, coef, guess, known, psi, dpsi, h, k, c, result):
+def _solve_stage(rhs, coef, guess, known, psi, dpsi, h, k, c, result, last, record):
     """``result`` = m with ``m − coef ψ(m) = rhs`` for every cell, from ``guess``.
 
     Where ``known``, psi and dpsi hold ψ and ∂ψ/∂m at the guess, used if the
-    guess lies in its bracket (psi and dpsi are scratch afterwards). Each pass
-    iterates every cell not done; when fewer than half are left, they are moved
-    to the front of the arrays, so that a pass costs what the cells left need.
+    guess lies in its bracket (psi and dpsi are scratch afterwards). If
+    ``record``, ``last`` (3, n) receives, for each cell, the momentum where ψ was
+    last evaluated and ψ, ∂ψ/∂m there (the start of the next stage; see
+    :func:`_finish`). Each pass iterates every cell not done; when fewer than
+    half are left, they are moved to the front of the arrays, so that a pass
+    costs what the cells left need.
     """
     n = rhs.size
     state, new_state, work = np.empty((4, n)), np.empty((4, n)), np.empty((3, n))
@@ -205,12 +225,13 @@ def _solve_stage(rhs, coef, guess, known, psi, dpsi, h, k, c, result):
         if left == 0:
             break
         if 2 * left < size:
-            size = _compact(size, state, done, cells, result, rhs, h, k)
+            size = _compact(size, state, done, cells, result, rhs, h, k, psi, dpsi, last,
+                            record)
         for j in range(size):
             need[j] = not done[j]
         any_need = True
     for j in range(size):
-        result[cells[j]] = state[M, j]
+        _finish(j, done[j], state, cells, result, psi, dpsi, last, record)
 
 
 @njit(cache=True, error_model="numpy")
@@ -254,9 +275,15 @@ def pouliquen_trbdf2(q, lo, hi, constants, beta_over_ld, dry_tolerance, dt):
         mⁿ⁺¹ − ((1−γ)/(2−γ)) Δt ψ(mⁿ⁺¹) = m*/(γ(2−γ)) − ((1−γ)²/(γ(2−γ))) mⁿ
 
     each stage solved by Newton's method on the analytic ∂ψ/∂m
-    (:func:`_newton_update`), the first from mⁿ (where ψ is known already),
-    the second from the extrapolation mⁿ + (m* − mⁿ)/γ. All wet cells iterate
-    together (see the module); each cell's numbers are those of its own solve.
+    (:func:`_newton_update`), the first from mⁿ, the second from the momentum
+    where the first last evaluated ψ (within a correction of m*): both start
+    where ψ and ∂ψ/∂m are known already, so each stage's first Newton step costs
+    no evaluation. (Before NUMERICS_VERSION 6 the second started from the
+    extrapolation mⁿ + (m* − mⁿ)/γ and evaluated ψ there: 2.23 evaluations per
+    cell in that stage on the README's collapse, now 1.25; stiff cells, nearly
+    static with |u| < u_r, gain most, the extrapolation overshooting their decay.)
+    All wet cells iterate together (see the module); each cell's numbers are
+    those of its own solve.
     """
     cells = _wet_cells(q, lo, hi, dry_tolerance)
     n = cells.size
@@ -270,13 +297,12 @@ def pouliquen_trbdf2(q, lo, hi, constants, beta_over_ld, dry_tolerance, dt):
     half = 0.5 * g * dt
     for j in range(n):
         rhs[j] = m0[j] + half * psi[j]
-    m_star, m_new, guess = np.empty(n), np.empty(n), np.empty(n)
-    _solve_stage(rhs, half, m0, True, psi, dpsi, h, k, constants, m_star)
+    m_star, m_new, last = np.empty(n), np.empty(n), np.empty((3, n))
+    _solve_stage(rhs, half, m0, True, psi, dpsi, h, k, constants, m_star, last, True)
     for j in range(n):
         rhs[j] = m_star[j] / (g * (2.0 - g)) - (1.0 - g) ** 2 / (g * (2.0 - g)) * m0[j]
-        # m* ≈ m(t + γΔt): its line through mⁿ, extended to t + Δt, starts the second stage
-        guess[j] = m0[j] + (m_star[j] - m0[j]) / g
-    _solve_stage(rhs, (1.0 - g) / (2.0 - g) * dt, guess, False, psi, dpsi, h, k, constants,
-                 m_new)
+    # the second stage starts where the first last evaluated ψ, with ψ and ∂ψ/∂m known
+    _solve_stage(rhs, (1.0 - g) / (2.0 - g) * dt, last[0], True, last[1], last[2], h, k,
+                 constants, m_new, last, False)
     for j in range(n):
         q[MOMENTUM, cells[j]] = m_new[j]

@@ -49,7 +49,12 @@ def _law(m, h, k, c):
 
 
 def _solve(rhs, coef, guess, known, h, k, c):
-    """m − coef ψ(m) = rhs by Newton's method safeguarded by bisection, one cell."""
+    """m − coef ψ(m) = rhs by Newton's method safeguarded by bisection, one cell.
+
+    Returns the root and where the next stage starts: (m, (ψ, ∂ψ/∂m)) where ψ was
+    last evaluated (or taken from ``known``, the values at ``guess``), or (+inf,
+    None) when the iterations ran out (the kernel's mark for "evaluate afresh").
+    """
     bound = coef * h * c[0] * (abs(c[1]) + c[4] * c[2])
     lower, upper = rhs - bound, rhs + bound
     m = min(max(guess, lower), upper)
@@ -57,6 +62,7 @@ def _solve(rhs, coef, guess, known, h, k, c):
     previous = 0.0
     for _ in range(ITERATIONS):
         psi, dpsi = known if use_known else _law(m, h, k, c)
+        evaluated = (m, (psi, dpsi))
         use_known = False
         residual = m - coef * psi - rhs
         if residual > 0.0:
@@ -64,7 +70,7 @@ def _solve(rhs, coef, guess, known, h, k, c):
         elif residual < 0.0:
             lower = m
         else:
-            return m  # a root, or a NaN residual
+            return m, evaluated  # a root, or a NaN residual
         correction = residual / (1.0 - coef * dpsi)
         step = m - correction
         if not lower < step < upper:
@@ -73,11 +79,11 @@ def _solve(rhs, coef, guess, known, h, k, c):
             size, scale = abs(correction), max(abs(step), 1e-12)
             if size <= TOLERANCE * scale or (
                     size * size * size <= PREDICTED * scale * previous * previous):
-                return step
+                return step, evaluated
             m, previous = step, size
         if upper - lower <= 4e-16 * max(abs(lower), abs(upper)):
-            return m
-    return m
+            return m, evaluated
+    return m, (math.inf, None)
 
 
 def _reference_step(h, m0, dt, c, beta_over_ld):
@@ -85,10 +91,10 @@ def _reference_step(h, m0, dt, c, beta_over_ld):
     k = beta_over_ld * h * math.sqrt(c[0] * h)
     half = 0.5 * GAMMA * dt
     psi0 = _law(m0, h, k, c)
-    m_star = _solve(m0 + half * psi0[0], half, m0, psi0, h, k, c)
+    m_star, (m_last, known) = _solve(m0 + half * psi0[0], half, m0, psi0, h, k, c)
     bdf = m_star / (GAMMA * (2.0 - GAMMA)) - (1.0 - GAMMA) ** 2 / (GAMMA * (2.0 - GAMMA)) * m0
-    return _solve(bdf, (1.0 - GAMMA) / (2.0 - GAMMA) * dt, m0 + (m_star - m0) / GAMMA, None,
-                  h, k, c)
+    # the second stage starts where the first last evaluated ψ, with ψ and ∂ψ/∂m known
+    return _solve(bdf, (1.0 - GAMMA) / (2.0 - GAMMA) * dt, m_last, known, h, k, c)[0]
 
 
 def _layer(rng, n, dry_tolerance):

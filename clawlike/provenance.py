@@ -28,7 +28,10 @@ on a flat bed by round-off. Every other solver, the flagship included, is bitwis
 6 = session 8: Pouliquen TR-BDF2's second stage starts where its first stage last evaluated ψ
 (ψ and ∂ψ/∂m known there), not from the extrapolation mⁿ + (m* − mⁿ)/γ: the same roots to
 the Newton tolerance, 1.49e-14 relative at most on the README's collapse (round-off), with
-2.23 -> 1.25 evaluations of ψ per cell in that stage. Every other run is bitwise that of 5.
+2.23 -> 1.25 evaluations of ψ per cell in that stage. Every other run is bitwise that of 5;
+7 = session 8: the Pouliquen kernel's e^(−a) is its own, vectorised (Cody-Waite reduction,
+Taylor's series to r^13, within 1 ulp of libm's exp) and 0 from a = 708 (before: libm's exp,
+0 from 746): Pouliquen runs change by round-off. Every other run is bitwise that of 6.
 """
 
 from __future__ import annotations
@@ -39,7 +42,7 @@ __all__ = ["NUMERICS_VERSION", "__version__", "differences", "versions"]
 __version__ = "0.1.0"
 
 #: Bump whenever results change (see the module docstring); documented in docs/model.md.
-NUMERICS_VERSION = 6
+NUMERICS_VERSION = 7
 
 
 def _installed(package: str) -> str:

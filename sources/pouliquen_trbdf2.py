@@ -23,14 +23,13 @@ import numpy as np
 
 from clawlike.jit import njit
 from clawlike.sources.friction_integrators import (
-    EXP_UNDERFLOW,
     NEWTON_ITERATIONS,
     NEWTON_TOLERANCE,
     PREDICTED_TOLERANCE,
     TRBDF2_GAMMA,
 )
 
-__all__ = ["pouliquen_rhs", "pouliquen_trbdf2"]
+__all__ = ["EXP_CUTOFF", "negative_exponential", "pouliquen_rhs", "pouliquen_trbdf2"]
 
 DEPTH, MOMENTUM = 0, 1
 #: The Newton state of a cell, rows of the (4, n) state arrays: the iterate, the bracket,
@@ -49,10 +48,75 @@ def _exponent(m, h, k):
     return u, k * inv_speed, inv_speed
 
 
+# -- e^(−a), in loops LLVM vectorises ------------------------------------------------------
+#: e^(−a) is taken as 0 for a ≥ 708: e^(−708) ≈ 3.3e-308 is about the smallest normal
+#: double, so 2^(−n) below stays normal (and μ = tanθ1 + e is tanθ1 long before).
+EXP_CUTOFF = 708.0
+#: 1.5·2^52: adding it to a double of magnitude below 2^51 rounds it to an integer, which
+#: then sits in the low bits of the sum (the bits of the sum less those of the shifter).
+_SHIFTER = 6755399441055744.0
+_SHIFTER_BITS = 0x4338000000000000
+_INV_LN2 = 1.4426950408889634
+#: ln 2 = _LN2_HI + _LN2_LO, with _LN2_HI's low 32 bits zero, so that n·_LN2_HI is exact
+#: for n < 2^11 (Cody & Waite's range reduction; the split is fdlibm's).
+_LN2_HI = 6.93147180369123816490e-01
+_LN2_LO = 1.90821492927058770002e-10
+#: 1/j! for j = 2 .. 13: Taylor's series of e^r to r^13, whose remainder for |r| ≤ ln2/2 is
+#: below 4.2e-18 relative (a twentieth of an ulp).
+_T2, _T3, _T4, _T5, _T6, _T7, _T8, _T9, _T10, _T11, _T12, _T13 = (
+    1.0 / math.factorial(j) for j in range(2, 14))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _reduce(a):
+    """(t, n, r) for 0 ≤ a ≤ EXP_CUTOFF: n = round(a/ln2) as a double, t = n + _SHIFTER,
+    and r = n ln2 − a, |r| ≤ ln2/2, so that e^(−a) = 2^(−n) e^r."""
+    t = a * _INV_LN2 + _SHIFTER
+    n = t - _SHIFTER
+    return t, n, (n * _LN2_HI - a) + n * _LN2_LO
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _exp_reduced(r):
+    """e^r for |r| ≤ ln2/2: 1 + (r + r² P(r)), P Taylor's 1/2! + r/3! + ... + r^11/13!."""
+    p = _T13
+    p = p * r + _T12
+    p = p * r + _T11
+    p = p * r + _T10
+    p = p * r + _T9
+    p = p * r + _T8
+    p = p * r + _T7
+    p = p * r + _T6
+    p = p * r + _T5
+    p = p * r + _T4
+    p = p * r + _T3
+    p = p * r + _T2
+    return 1.0 + (r + r * r * p)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def negative_exponential(a):
+    """e^(−a) for a ≥ 0, within 1 ulp of libm's exp (tested); 0 for a ≥ EXP_CUTOFF.
+
+    The scalar form of what :func:`_evaluate` computes in three vectorised loops
+    (there 2^(−n) is built from its bits): the same operations, the same result.
+
+    Notes
+    -----
+    With n = round(a/ln 2) and r = n ln 2 − a (|r| ≤ ln2/2, Cody-Waite)::
+
+        e^(−a) = 2^(−n) · (1 + r + r²/2! + ... + r^13/13!)
+    """
+    if a >= EXP_CUTOFF:
+        return 0.0
+    _, n, r = _reduce(a)
+    return math.ldexp(_exp_reduced(r), -int(n))
+
+
 @njit(cache=True, error_model="numpy", inline="always")
 def _exponential(a, c):
-    """(tanθ2 − tanθ1) exp(−a), 0 where exp(−a) rounds to 0 (libm is 5x slower there)."""
-    return 0.0 if a >= EXP_UNDERFLOW else (c[4] - c[3]) * math.exp(-a)
+    """(tanθ2 − tanθ1) e^(−a) (:func:`negative_exponential`)."""
+    return (c[4] - c[3]) * negative_exponential(a)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -128,17 +192,22 @@ def _newton_update(m, lower, upper, previous, psi, dpsi, rhs, coef):
 def _evaluate(n, m, h, k, need, work, psi, dpsi, c):
     """ψ and ∂ψ/∂m at ``m[:n]`` where ``need`` (the other entries of psi, dpsi are kept).
 
-    ``work`` (3, ≥ n) takes u, 1/|u| and the exponential; the exponentials are
-    a plain loop of libm calls, the other two loops vectorise.
+    ``work`` (4, ≥ n) takes u, 1/|u|, e^r and 2^(−n) of :func:`negative_exponential`,
+    computed for every cell in three loops LLVM vectorises (libm's exp, a call per
+    cell, took 5 ns of a cell's 7.4 ns); the law is a fourth.
     """
-    u, inv_speed, e = work[0], work[1], work[2]
+    u, inv_speed, exp_r, scale = work[0], work[1], work[2], work[3]
     for j in range(n):
-        u[j], _, inv_speed[j] = _exponent(m[j], h[j], k[j])
+        u[j], a, inv_speed[j] = _exponent(m[j], h[j], k[j])
+        shifted, _, r = _reduce(min(a, EXP_CUTOFF))  # u = 0: a = inf, e is not used
+        scale[j], exp_r[j] = shifted, _exp_reduced(r)
+    bits = scale[:n].view(np.int64)
+    for j in range(n):  # n + _SHIFTER's bits -> 2^(−n)'s: exponent field 1023 − n
+        bits[j] = (1023 - (bits[j] - _SHIFTER_BITS)) << 52
     for j in range(n):
-        if need[j] and u[j] != 0.0:
-            e[j] = _exponential(k[j] * inv_speed[j], c)
-    for j in range(n):
-        p, d = _law(u[j], e[j], inv_speed[j], h[j], k[j], c)
+        a = k[j] * inv_speed[j]
+        e = 0.0 if a >= EXP_CUTOFF else (c[4] - c[3]) * (exp_r[j] * scale[j])
+        p, d = _law(u[j], e, inv_speed[j], h[j], k[j], c)
         psi[j] = p if need[j] else psi[j]
         dpsi[j] = d if need[j] else dpsi[j]
 
@@ -207,7 +276,7 @@ def _solve_stage(rhs, coef, guess, known, psi, dpsi, h, k, c, result, last, reco
     costs what the cells left need.
     """
     n = rhs.size
-    state, new_state, work = np.empty((4, n)), np.empty((4, n)), np.empty((3, n))
+    state, new_state, work = np.empty((4, n)), np.empty((4, n)), np.empty((4, n))
     rhs, h, k, cells = rhs.copy(), h.copy(), k.copy(), np.arange(n)
     done, need = np.zeros(n, np.bool_), np.empty(n, np.bool_)
     any_need = False
@@ -292,7 +361,7 @@ def pouliquen_trbdf2(q, lo, hi, constants, beta_over_ld, dry_tolerance, dt):
         h[j], m0[j] = q[DEPTH, cells[j]], q[MOMENTUM, cells[j]]
         k[j] = beta_over_ld * h[j] * math.sqrt(constants[0] * h[j])
     psi, dpsi, rhs = np.empty(n), np.empty(n), np.empty(n)
-    _evaluate(n, m0, h, k, np.ones(n, np.bool_), np.empty((3, n)), psi, dpsi, constants)
+    _evaluate(n, m0, h, k, np.ones(n, np.bool_), np.empty((4, n)), psi, dpsi, constants)
     g = TRBDF2_GAMMA
     half = 0.5 * g * dt
     for j in range(n):

@@ -34,7 +34,8 @@ def file_structure(path) -> dict:
         return {
             "format": nc.data_model,
             "dims": {name: len(dim) for name, dim in nc.dimensions.items()},
-            "vars": {name: (str(v.dtype), v.dimensions, attrs(v)) for name, v in nc.variables.items()},
+            "vars": {name: (str(v.dtype), v.dimensions, attrs(v))
+                     for name, v in nc.variables.items()},
             "attrs": attrs(nc),
         }
 

@@ -5,11 +5,11 @@ over arrays with branch-free Newton steps, and moves the cells still iterating t
 front of its arrays. It claims that each cell still gets the numbers of its own
 safeguarded Newton solve. The reference here is that solve written as plain scalar
 Python: one cell at a time, with branches, no Numba. Both take the same IEEE operations
-in the same order and the same libm ``exp``, so the claim is bitwise equality. It would
-fail if a pass changed a cell's iterations, if the branch-free step differed from the
-branching one in any case (a zero residual, a step outside the bracket, a narrow
-bracket), or if the exp loop were ever vectorised with another exp (Numba does so with
-Intel's SVML when ``icc_rt`` is installed).
+in the same order and the same exponential (the kernel's own, written out again here),
+so the claim is bitwise equality. It would fail if a pass changed a cell's iterations,
+if the branch-free step differed from the branching one in any case (a zero residual, a
+step outside the bracket, a narrow bracket), or if the kernel's vectorised exponential
+differed from its scalar form. That exponential is checked against libm's ``exp`` below.
 
 Whether the stages are solved correctly at all is checked against Brent's method in
 ``tests/test_friction_integrators.py``.
@@ -27,7 +27,21 @@ from clawlike.sources.pouliquen_trbdf2 import pouliquen_trbdf2
 
 GAMMA = 2.0 - math.sqrt(2.0)  # TR-BDF2's γ
 ITERATIONS, TOLERANCE, PREDICTED = 200, 1e-13, 1e-16  # the kernel's documented stop rules
-UNDERFLOW = 746.0  # exp(−a) is not called from here on: it rounds to 0
+CUTOFF = 708.0  # e^(−a) is taken as 0 from here on (below the smallest normal double)
+
+
+def _negative_exponential(a):
+    """e^(−a) as the kernel's Notes write it: n = round(a/ln 2), r = n ln 2 − a (ln 2
+    in two parts, the high one exact times n), Taylor's series of e^r to r^13."""
+    if a >= CUTOFF:
+        return 0.0
+    shifter = 1.5 * 2.0**52  # rounds a/ln2 to an integer as the kernel does
+    n = (a * (1.0 / math.log(2.0)) + shifter) - shifter
+    r = (n * 6.93147180369123816490e-01 - a) + n * 1.90821492927058770002e-10
+    p = 1.0 / math.factorial(13)
+    for j in range(12, 1, -1):
+        p = p * r + 1.0 / math.factorial(j)
+    return math.ldexp(1.0 + (r + r * r * p), -int(n))
 
 
 def _law(m, h, k, c):
@@ -40,7 +54,7 @@ def _law(m, h, k, c):
     if u != 0.0:
         inv_speed = 1.0 / abs(u)
         a = k * inv_speed
-        e = 0.0 if a >= UNDERFLOW else (tan2 - tan1) * math.exp(-a)
+        e = (tan2 - tan1) * _negative_exponential(a)
         mu = tan1 + e
         dmu_sign = e * k * inv_speed * inv_speed * abs(sign)
     else:
@@ -149,3 +163,26 @@ def test_kernel_brackets_each_stage_as_documented():
     q = np.array([[h], [hu]])
     pouliquen_trbdf2(q, 0, 1, constants, beta_over_ld, src.dry_tolerance, dt)
     assert q[1, 0] == _reference_step(h, hu, dt, constants, beta_over_ld)
+
+
+@pytest.mark.validation
+def test_negative_exponential_is_within_an_ulp_of_libm():
+    """The kernel's e^(−a) against libm's exp(−a) (glibc's, itself within an ulp of e^(−a)):
+    at most 1 ulp apart on 400,000 points of [0, 708), the multiples of ln2/2 (the edges
+    of the range reduction) and their neighbours; 0 from the cutoff on. The scalar form
+    and the kernel's vectorised loops agree bit for bit (the kernel test above)."""
+    from clawlike.sources.pouliquen_trbdf2 import EXP_CUTOFF, negative_exponential
+
+    rng = np.random.default_rng(3)
+    edges = np.arange(0.0, EXP_CUTOFF, math.log(2.0) / 2)
+    a = np.concatenate([rng.uniform(0.0, EXP_CUTOFF, 200_000), rng.uniform(0.0, 2.0, 100_000),
+                        rng.uniform(0.0, 40.0, 100_000), edges, np.nextafter(edges, 0.0),
+                        np.nextafter(edges, np.inf), [0.0, 1e-300, EXP_CUTOFF - 1e-9]])
+    ours = np.array([negative_exponential(x) for x in a])
+    libm = np.array([math.exp(-x) for x in a])
+    ulps = np.abs(ours - libm) / np.spacing(libm)
+    assert ulps.max() <= 1.0, a[np.argmax(ulps)]
+    assert negative_exponential(0.0) == 1.0
+    assert negative_exponential(EXP_CUTOFF) == 0.0 and negative_exponential(np.inf) == 0.0
+    python = np.array([_negative_exponential(x) for x in a[:20_000]])
+    assert np.array_equal(python, ours[:20_000])  # this file's reference is the kernel's formula

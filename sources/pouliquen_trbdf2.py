@@ -6,9 +6,10 @@ of TR-BDF2 is a scalar equation ``m − c ψ(m) = r``, solved by Newton's method
 on the analytic ∂ψ/∂m, safeguarded by bisection.
 
 The cells are independent, so the kernel iterates all wet cells together, in
-passes over arrays: a pass evaluates ψ where a cell is still iterating (the
-exponential of the law in a plain loop of libm calls, the rest in loops LLVM
-vectorises) and then takes one Newton step of every cell, branch-free. When
+passes over arrays: a pass evaluates ψ where a cell is still iterating (in
+loops LLVM vectorises, the law's exponential included: the kernel's own
+:func:`negative_exponential`) and then takes one Newton step of every cell,
+branch-free. When
 fewer than half of the cells are still iterating, those are moved to the front
 of the arrays, so that later passes cost only what is left.
 Each cell goes through exactly the iterations it would alone: the passes only

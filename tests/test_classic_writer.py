@@ -81,6 +81,19 @@ def test_mixed_dataset_reads_back_as_xarrays_own_file(tmp_path):
     assert_same_as_xarray(mixed_dataset(), tmp_path, no_fill=("mu", "x", "x_bnds", "x_member"))
 
 
+def test_coordinates_attributes_as_xarray_writes_them(tmp_path):
+    """Two non-index coordinates of a variable's dimensions (listed sorted), and a
+    variable that names its own (those are not repeated in the global attribute)."""
+    ds = xr.Dataset(
+        {"depth": (("x",), [1.0, 2.0]),
+         "speed": (("y",), [3.0, 4.0], {"coordinates": "y_own"})},
+        coords={"x": ("x", [0.0, 1.0]), "y": ("y", [0.0, 1.0]),
+                "zz": (("x",), [5.0, 6.0]), "aa": (("x",), [7.0, 8.0]),
+                "y_own": (("y",), [9.0, 9.5]), "lonely": (("n",), [1.0, 2.0, 3.0])},
+    )
+    assert_same_as_xarray(ds, tmp_path, no_fill=("x", "y"))
+
+
 def test_float_variables_get_nan_fill_unless_named(tmp_path):
     ds = mixed_dataset()
     write_classic(ds, tmp_path / "a.nc", no_fill=("x",))
@@ -99,14 +112,20 @@ def test_any_strings_round_trip_as_xarray_writes_them(tmp_path_factory, texts):
     assert_same_as_xarray(ds, tmp_path_factory.mktemp("strings"))
 
 
-@pytest.mark.parametrize("values, error", [
-    (np.array([True, False]), TypeError),
-    (np.array(["2020-01-01"], dtype="datetime64[ns]"), TypeError),
-    (np.array([2**40], dtype=np.int64), ValueError),
+@pytest.mark.parametrize("values, attrs, error", [
+    (np.array([True, False]), {}, TypeError),
+    (np.array(["2020-01-01"], dtype="datetime64[ns]"), {}, TypeError),
+    (np.array([2**40], dtype=np.int64), {}, ValueError),
+    (np.array(["text", None], dtype=object), {}, TypeError),
+    (np.array([1.0]), {"flag": True}, TypeError),
+    (np.array([1.0]), {"count": 2**31}, ValueError),
 ])
-def test_types_a_classic_file_cannot_hold_are_refused(tmp_path, values, error):
+def test_what_a_classic_file_cannot_hold_is_refused_before_writing(tmp_path, values, attrs,
+                                                                   error):
+    path = tmp_path / "bad.nc"
     with pytest.raises(error, match="v:"):
-        write_classic(xr.Dataset({"v": (("n",), values)}), tmp_path / "bad.nc")
+        write_classic(xr.Dataset({"v": (("n",), values, attrs)}), path)
+    assert not path.exists()
 
 
 def test_sweep_files_are_xarrays_files(tmp_path):

@@ -41,9 +41,11 @@ __all__ = ["write_classic"]
 _CLASSIC_NUMBERS = tuple(np.dtype(t) for t in ("f8", "f4", "i4", "i2", "i1"))
 
 
-def _characters(values: np.ndarray) -> np.ndarray:
+def _characters(name: str, values: np.ndarray) -> np.ndarray:
     """Strings of shape S as a (*S, N) array of single bytes, NUL-padded, UTF-8."""
-    encoded = [str(v).encode("utf-8") for v in values.ravel()]
+    if not all(isinstance(v, str) for v in values.ravel()):
+        raise TypeError(f"{name}: an object array holds something other than strings")
+    encoded = [v.encode("utf-8") for v in values.ravel()]
     width = max([1, *map(len, encoded)])
     fixed = np.array(encoded, dtype=f"S{width}").reshape(values.shape)
     return fixed[..., np.newaxis].view("S1")
@@ -53,7 +55,7 @@ def _stored(name: str, values: np.ndarray) -> np.ndarray:
     """The array as the classic format holds it (strings as characters, int64 as int32)."""
     kind = values.dtype.kind
     if kind in "OU":
-        return _characters(values)
+        return _characters(name, values)
     if values.dtype == np.int64:
         if values.size and not (np.iinfo(np.int32).min <= values.min()
                                 and values.max() <= np.iinfo(np.int32).max):
@@ -81,18 +83,30 @@ def _variable_attributes(ds, name: str) -> dict:
 
 
 def _coordinate_placement(ds) -> tuple[dict[str, str], str]:
-    """Each data variable's ``coordinates`` attribute, and the global one."""
-    extra = [name for name in ds.coords if name not in ds.dims]
+    """Each data variable's ``coordinates`` attribute, and the global one (names sorted)."""
+    extra = sorted(name for name in ds.coords if name not in ds.dims)
     placed: set[str] = set()
     per_variable = {}
     for name, var in ds.data_vars.items():
-        if "coordinates" in var.attrs:
+        if "coordinates" in var.attrs:  # the variable's own list
+            placed.update(str(var.attrs["coordinates"]).split())
             continue
         mine = [c for c in extra if set(ds[c].dims) <= set(var.dims)]
         if mine:
             per_variable[name] = " ".join(mine)
             placed.update(mine)
     return per_variable, " ".join(c for c in extra if c not in placed)
+
+
+def _checked_attributes(owner: str, attrs: dict) -> dict:
+    """``attrs`` if a classic file can hold each value as it is; else TypeError/ValueError
+    (netCDF4 would wrap an int beyond int32 silently)."""
+    for key, value in attrs.items():
+        if isinstance(value, bool | np.bool_):
+            raise TypeError(f"{owner}: attribute {key} is a bool; store it as a string")
+        if isinstance(value, int | np.integer) and not -2**31 <= int(value) < 2**31:
+            raise ValueError(f"{owner}: attribute {key} = {value} does not fit an int32")
+    return attrs
 
 
 def write_classic(ds, path: str | Path, *, no_fill: Iterable[str] = ()) -> None:
@@ -111,7 +125,10 @@ def write_classic(ds, path: str | Path, *, no_fill: Iterable[str] = ()) -> None:
     Raises
     ------
     TypeError
-        A variable of a dtype the classic format cannot hold (bool, datetime ...).
+        A variable of a dtype the classic format cannot hold (bool, datetime,
+        objects other than strings), or a bool attribute.
+    ValueError
+        int64 data or an integer attribute beyond the int32 range.
     """
     import netCDF4
 
@@ -119,6 +136,9 @@ def write_classic(ds, path: str | Path, *, no_fill: Iterable[str] = ()) -> None:
     coordinates, global_coordinates = _coordinate_placement(ds)
     data = {name: _stored(name, ds.variables[name].values)
             for name in (*ds.data_vars, *ds.coords)}
+    for name in data:  # refused before the file is opened
+        _checked_attributes(name, ds.variables[name].attrs)
+    _checked_attributes("global", ds.attrs)
     with netCDF4.Dataset(path, "w", format=FILE_FORMAT) as nc:
         nc.set_fill_off()
         for dim, size in ds.sizes.items():

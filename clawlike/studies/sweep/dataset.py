@@ -219,8 +219,9 @@ def assemble(plan: SweepPlan, records: Mapping[int, dict], history: str = ""):
             continue
         data[key] = _summary_variable(plan, records, key)
     error = np.full(plan.shape, "not run", dtype=object)
+    error_view = error.reshape(-1)
     for flat, record in records.items():
-        error.reshape(-1)[flat] = record.get("error", "")
+        error_view[flat] = record.get("error", "")
     data["error"] = (
         plan.names,
         error,

@@ -23,7 +23,10 @@ Where the target is out of reach, the floor shows why: a script that only
 imports Numba and netCDF4, loads one trivial kernel from Numba's cache and
 writes a small netCDF file (the least any Numba program writing netCDF pays),
 as Numba ships (its first cache load imports scipy.linalg for a BLAS probe) and
-with the probe deferred as ``clawlike.jit.import_numba`` does.
+with the probe deferred as ``clawlike.jit.import_numba`` does, and with the heap
+also frozen before the interpreter's shutdown as the ``clawlike`` console script
+does (``clawlike.cli.console_main``: the shutdown's collections of the whole heap
+cost about 0.3-0.6 s).
 
     python benchmarks/startup.py [--repeats 7] [--markdown results/startup.md]
 """
@@ -84,9 +87,11 @@ kernel(1.0)
 with netCDF4.Dataset({out!r}, "w", format="NETCDF3_64BIT_OFFSET") as nc:
     nc.createDimension("x", 400)
     nc.createVariable("h", "f8", ("x",))[:] = np.ones(400)
+{tail}
 """
 FLOOR_AS_SHIPPED = "floor: numba + 1 cached kernel + netCDF4"
 FLOOR_DEFERRED = "floor, BLAS probe deferred"
+FLOOR_FROZEN = "floor, BLAS probe deferred, heap frozen at exit"
 
 
 def commands(workdir: Path) -> dict[str, list[str]]:
@@ -103,12 +108,13 @@ def commands(workdir: Path) -> dict[str, list[str]]:
                                              "--quiet"],
     }
     (workdir / "floor_kernel.py").write_text(FLOOR_KERNEL)
-    for label, numba_import in ((FLOOR_AS_SHIPPED, "import numba"),
-                                (FLOOR_DEFERRED, "from clawlike.jit import import_numba\n"
-                                                 "import_numba()")):
+    deferred = "from clawlike.jit import import_numba\nimport_numba()"
+    for label, numba_import, tail in ((FLOOR_AS_SHIPPED, "import numba", ""),
+                                      (FLOOR_DEFERRED, deferred, ""),
+                                      (FLOOR_FROZEN, deferred, "import gc\ngc.freeze()")):
         script = workdir / f"floor_{len(cases)}.py"
         script.write_text(FLOOR_SCRIPT.format(workdir=str(workdir), numba_import=numba_import,
-                                              out=str(workdir / "floor.nc")))
+                                              out=str(workdir / "floor.nc"), tail=tail))
         cases[label] = [py, str(script)]
     if importlib.util.find_spec("clawpack") is not None:
         script = workdir / "pyclaw_dam_break.py"
@@ -164,8 +170,10 @@ def table(median: dict[str, float], cpu: dict[str, float]) -> str:
          "(the floor)"),
         (FLOOR_DEFERRED, f"{median[FLOOR_DEFERRED] / median[run_ref]:.2f} x {run_ref}",
          "(the floor)"),
+        (FLOOR_FROZEN, f"{median[FLOOR_FROZEN] / median[run_ref]:.2f} x {run_ref}",
+         "(the floor of the console script)"),
         ("clawlike run dam-break -o out.nc",
-         f"{run - median[FLOOR_DEFERRED]:+.3f} s over the deferred floor", "(info)"),
+         f"{run - median[FLOOR_FROZEN]:+.3f} s over the console script's floor", "(info)"),
     ]
     load = Path("/proc/loadavg").read_text().split()[:3] if Path("/proc/loadavg").exists() else []
     lines = [f"Load average at the end (1, 5, 15 min): {' '.join(load) or 'unknown'}.", "",

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import gc
 import os
 import sys
 from collections.abc import Sequence
@@ -26,8 +27,8 @@ from clawlike.cli.summary import print_summary
 from clawlike.errors import ClawlikeInputError, RunFailedError
 from clawlike.provenance import __version__
 
-__all__ = ["main", "build_parser", "EXTRA_COMMANDS", "override", "run_values", "print_summary",
-           "parse_times"]
+__all__ = ["main", "console_main", "build_parser", "EXTRA_COMMANDS", "override", "run_values",
+           "print_summary", "parse_times"]
 
 EXIT_USAGE = 2
 EXIT_RUN_FAILED = 3
@@ -98,6 +99,23 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("clawlike: interrupted", file=sys.stderr)
         return 130
+
+
+def console_main() -> int:
+    """The ``clawlike`` console script: :func:`main`, then a quick exit of the interpreter.
+
+    Before the interpreter exits, every object alive is moved out of the garbage
+    collector's reach (``gc.freeze``). The interpreter's shutdown then skips the
+    collections that would traverse the whole heap of NumPy, Numba, xarray and dask
+    objects only to free them as the process ends: about 0.5 s of every command on
+    the machines of issue #11 (``clawlike run dam-break -o out.nc`` 1.3 -> 0.95 s).
+    ``atexit`` handlers, finalizers and file closing run as before; only the cyclic
+    garbage left at exit is not collected, which the end of the process frees anyway.
+    :func:`main` itself (as tests and scripts call it) does not freeze anything.
+    """
+    status = main()
+    gc.freeze()
+    return status
 
 
 def _reader_gone() -> int:

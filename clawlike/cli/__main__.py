@@ -2,6 +2,6 @@
 
 import sys
 
-from clawlike.cli import main
+from clawlike.cli import console_main
 
-sys.exit(main())
+sys.exit(console_main())

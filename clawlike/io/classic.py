@@ -1,4 +1,4 @@
-"""An in-memory xarray.Dataset written to a classic netCDF file in one define phase.
+"""An in-memory dataset written to a classic netCDF file in one define phase.
 
 ``Dataset.to_netcdf`` defines and writes one variable at a time. In the classic
 format every definition after the first write reopens define mode, and the
@@ -114,8 +114,9 @@ def write_classic(ds, path: str | Path, *, no_fill: Iterable[str] = ()) -> None:
 
     Parameters
     ----------
-    ds : xarray.Dataset
-        Loaded data: float, int or string variables, any dimensions.
+    ds : xarray.Dataset or clawlike.io.plain.PlainDataset
+        Loaded data: float, int or string variables, any dimensions (a
+        ``PlainDataset`` gives the bytes its ``to_xarray()`` gives).
     path : str or Path
         The file to create (replaced if it exists).
     no_fill : iterable of str

@@ -36,16 +36,17 @@ an exception of the run) is reported in ``error`` but not stored, so
 
 Modules: :mod:`.plan` (what to run), :mod:`.members` (one member, the sidecar of
 finished members), :mod:`.executors` (serial, process pool, dask), :mod:`.dataset`
-(assembling and writing the file), :mod:`.driver` (:func:`sweep`), :mod:`.plots`
+(assembling and writing the file), :mod:`.driver` (:func:`sweep`, :func:`run_sweep`), :mod:`.plots`
 (figures), :mod:`.command` (``clawlike sweep``).
 """
 
 from clawlike.studies.sweep.command import add_parser, cmd_sweep
 from clawlike.studies.sweep.dataset import assemble, equal_members
-from clawlike.studies.sweep.driver import sweep
+from clawlike.studies.sweep.driver import run_sweep, sweep
 from clawlike.studies.sweep.members import members_path, run_member
 from clawlike.studies.sweep.plan import SweepPlan, make_plan, parse_vary
 from clawlike.studies.sweep.plots import plot_map, plot_sweep
 
 __all__ = ["SweepPlan", "add_parser", "assemble", "cmd_sweep", "equal_members", "make_plan",
-           "members_path", "parse_vary", "plot_map", "plot_sweep", "run_member", "sweep"]
+           "members_path", "parse_vary", "plot_map", "plot_sweep", "run_member", "run_sweep",
+           "sweep"]

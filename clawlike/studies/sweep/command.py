@@ -14,9 +14,10 @@ import numpy as np
 
 from clawlike.api import load_config
 from clawlike.errors import ClawlikeInputError
+from clawlike.io.plain import PlainDataset
 from clawlike.io.signals import RunInterrupted, SignalGuard
 from clawlike.parsing import PROBLEM_HELP, SET_HELP, parse_set, positive_int
-from clawlike.studies.sweep.driver import sweep
+from clawlike.studies.sweep.driver import run_sweep
 from clawlike.studies.sweep.members import members_path, now
 from clawlike.studies.sweep.plan import parse_vary_options
 from clawlike.studies.sweep.plots import HEADLINE, plot_sweep
@@ -24,17 +25,34 @@ from clawlike.studies.sweep.plots import HEADLINE, plot_sweep
 __all__ = ["add_parser", "cmd_sweep", "run_options", "sweep_values"]
 
 
-def _table(ds) -> str:
+def _members(ds) -> tuple[list[str], Any]:
+    """The sweep's dimensions and the index tuples of its members, in C order.
+
+    ``ds`` is a :class:`~clawlike.io.plain.PlainDataset` or an ``xarray.Dataset``
+    (a finished sweep read back by ``--resume``): only what both offer is used.
+    """
     dims = list(ds["error"].dims)
+    return dims, np.ndindex(*(ds.sizes[d] for d in dims))
+
+
+def _scalar(values: np.ndarray, index: tuple[int, ...]) -> Any:
+    value = values[index]
+    return value.item() if hasattr(value, "item") else value
+
+
+def _table(ds) -> str:
+    dims, members = _members(ds)
     heads = [n for n in HEADLINE if n in ds] or [
         n for n in ds.data_vars if ds[n].dims == tuple(dims) and ds[n].dtype.kind == "f"
     ][:4]
-    flat = ds[[*heads, "error"]].to_dataframe().reset_index() if dims else None
+    coordinates = [ds[d].values for d in dims]
+    columns = [ds[h].values for h in heads]
+    errors = ds["error"].values
     rows = [[*dims, *heads, "error"]]
-    for _, row in flat.iterrows():
-        cells = [str(row[d]) for d in dims]
-        cells += [f"{row[h]:.6g}" for h in heads]
-        cells.append(str(row["error"])[:60])
+    for index in members:
+        cells = [str(values[k]) for values, k in zip(coordinates, index, strict=True)]
+        cells += [f"{values[index]:.6g}" for values in columns]
+        cells.append(str(errors[index])[:60])
         rows.append(cells)
     widths = [max(len(r[k]) for r in rows) for k in range(len(rows[0]))]
     return "\n".join(
@@ -43,15 +61,16 @@ def _table(ds) -> str:
 
 
 def _members_json(ds) -> str:
-    dims = list(ds["error"].dims)
+    dims, members = _members(ds)
     names = [n for n in ds.data_vars if ds[n].dims == tuple(dims)]
+    coordinates = [ds[d].values for d in dims]
+    columns = {n: ds[n].values for n in names}
     out = []
-    for flat in range(int(np.prod([ds.sizes[d] for d in dims]))):
-        index = dict(zip(dims, np.unravel_index(flat, [ds.sizes[d] for d in dims]), strict=True))
-        member = ds[names].isel(index)
-        row = {d: member[d].item() for d in dims}
-        for n in names:
-            value = member[n].item()
+    for index in members:
+        row = {d: _scalar(values, (k,)) for d, values, k in zip(dims, coordinates, index,
+                                                                strict=True)}
+        for n, values in columns.items():
+            value = _scalar(values, index)
             row[n] = None if isinstance(value, float) and not math.isfinite(value) else value
         out.append(row)
     return json.dumps(out)
@@ -91,7 +110,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     history = f"{now()}: clawlike " + " ".join(shlex.quote(a) for a in args.argv)
     try:
         with SignalGuard():
-            ds = sweep(args.problem, vary, sweep_values(args), **run_options(args),
+            ds = run_sweep(args.problem, vary, sweep_values(args), **run_options(args),
                        keep_members=args.keep_members, history=history,
                        fields=_fields(args.fields))
     except RunInterrupted as exc:
@@ -119,7 +138,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
     if args.figure:
-        print(plot_sweep(ds, args.figure, highlight=args.highlight), file=sys.stderr)
+        figure_ds = ds.to_xarray() if isinstance(ds, PlainDataset) else ds
+        print(plot_sweep(figure_ds, args.figure, highlight=args.highlight), file=sys.stderr)
     return 0
 
 

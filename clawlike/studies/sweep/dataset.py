@@ -16,13 +16,14 @@ from clawlike.errors import ClawlikeInputError
 from clawlike.grid import Grid
 from clawlike.io.classic import write_classic
 from clawlike.io.metadata import CONVENTIONS, attribute_value, field_metadata
+from clawlike.io.plain import PlainDataset
 from clawlike.provenance import __version__
 from clawlike.registry import problems
 from clawlike.settings import SETTING_HELP
 from clawlike.studies.sweep.members import canonical
 from clawlike.studies.sweep.plan import SweepPlan
 
-__all__ = ["MACHINE_DEPENDENT", "SUMMARY_METADATA", "assemble", "equal_members",
+__all__ = ["MACHINE_DEPENDENT", "SUMMARY_METADATA", "assemble", "assemble_plain", "equal_members",
            "finished_sweep", "write_dataset"]
 
 
@@ -205,8 +206,13 @@ def _summary_variable(plan: SweepPlan, records: Mapping[int, dict], key: str):
 
 def assemble(plan: SweepPlan, records: Mapping[int, dict], history: str = ""):
     """The sweep's :class:`xarray.Dataset` from its member records (missing ones: NaN)."""
-    import xarray as xr
+    return assemble_plain(plan, records, history).to_xarray()
 
+
+def assemble_plain(plan: SweepPlan, records: Mapping[int, dict],
+                   history: str = "") -> PlainDataset:
+    """:func:`assemble`'s dataset without xarray: a :class:`~clawlike.io.plain.PlainDataset`
+    (what the ``clawlike sweep`` command writes and prints, without importing xarray)."""
     cls = problems.get(plan.problem)
     coords = {
         name: (name, _coordinate_values(values), _coordinate_attrs(cls, name))
@@ -230,10 +236,10 @@ def assemble(plan: SweepPlan, records: Mapping[int, dict], history: str = ""):
     profiles, x_coords = _profile_variables(plan, cls, records)
     data.update(profiles)
     coords.update(x_coords)
-    ds = xr.Dataset(data, coords=coords, attrs=_attributes(plan, cls, records, history))
-    if "x_bnds" in ds:
-        ds = ds.set_coords("x_bnds")
-    return ds
+    # xarray's order: the data variables (x_bnds among them), then the coordinates
+    names = [*coords, *(["x_bnds"] if "x_bnds" in data else [])]
+    return PlainDataset({**data, **coords}, coords=names,
+                        attrs=_attributes(plan, cls, records, history))
 
 
 def _attributes(plan: SweepPlan, cls: type, records: Mapping[int, dict], history: str):

@@ -14,8 +14,9 @@ import numpy as np
 from clawlike.api import simulation
 from clawlike.errors import ClawlikeInputError
 from clawlike.io.metadata import sim_layout
+from clawlike.io.plain import PlainDataset
 from clawlike.progress import progress_bar
-from clawlike.studies.sweep.dataset import assemble, finished_sweep, write_dataset
+from clawlike.studies.sweep.dataset import assemble_plain, finished_sweep, write_dataset
 from clawlike.studies.sweep.executors import dask, executor
 from clawlike.studies.sweep.members import (
     NO_FIELDS,
@@ -28,7 +29,7 @@ from clawlike.studies.sweep.members import (
 )
 from clawlike.studies.sweep.plan import SweepPlan, make_plan
 
-__all__ = ["sweep"]
+__all__ = ["run_sweep", "sweep"]
 
 
 def sweep(
@@ -94,6 +95,34 @@ def sweep(
     >>> ds.sizes["h_left"], ds["surface"].dims
     (2, ('h_left', 'x'))
     """
+    result = run_sweep(problem, vary, values, workers=workers, scheduler=scheduler,
+                       output=output, resume=resume, overwrite=overwrite,
+                       keep_members=keep_members, progress=progress, history=history,
+                       fields=fields)
+    return result.to_xarray() if isinstance(result, PlainDataset) else result
+
+
+def run_sweep(
+    problem: str,
+    vary: Mapping[str, Any],
+    values: Mapping[str, Any] | None = None,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    output: str | Path | None = None,
+    resume: bool = False,
+    overwrite: bool = False,
+    keep_members: bool = False,
+    progress: bool = False,
+    history: str = "",
+    fields: Sequence[str] = (),
+) -> Any:
+    """:func:`sweep` without xarray: the dataset as a :class:`~clawlike.io.plain.PlainDataset`
+    (an ``xarray.Dataset`` only when ``resume`` finds the sweep already finished).
+
+    The ``clawlike sweep`` command's path: it writes and prints the result without
+    importing xarray (about 0.7 s of its start-up). Parameters as :func:`sweep`'s.
+    """
     plan = make_plan(problem, vary, values, fields)
     check_fields(plan)
     workers = (os.cpu_count() or 1) if workers is None else int(workers)
@@ -126,7 +155,7 @@ def sweep(
         if bar is not None:
             bar.close()
     computed = len(records) - len(done)
-    ds = assemble(plan, records, history or _python_history(problem, vary, values))
+    ds = assemble_plain(plan, records, history or _python_history(problem, vary, values))
     ds.attrs.update(members_computed=np.int32(computed), members_reused=np.int32(len(done)))
     if output is not None:
         write_dataset(ds, output)

@@ -17,7 +17,7 @@ from clawlike.errors import ClawlikeInputError
 from clawlike.studies.sweep.members import lost_record, run_member
 from clawlike.studies.sweep.plan import SweepPlan
 
-__all__ = ["DASK_HINT", "dask", "executor"]
+__all__ = ["DASK_HINT", "MAX_CHUNK", "dask", "executor", "guided_chunks", "run_chunk"]
 
 
 DASK_HINT = 'the dask scheduler needs dask.distributed: pip install "clawlike[dask]"'
@@ -70,6 +70,40 @@ def _stop_pool(pool: ProcessPoolExecutor) -> None:
             process.terminate()
 
 
+#: Largest number of members a pool worker runs per task (see :func:`guided_chunks`).
+MAX_CHUNK = 8
+
+
+def guided_chunks(count: int, workers: int, largest: int = MAX_CHUNK) -> list[int]:
+    """Sizes of the consecutive tasks ``count`` members are cut into for ``workers`` workers.
+
+    Guided scheduling: each task takes a third of a worker's share of what is left
+    (at most ``largest`` members, at least one), so the first tasks are large and
+    the last ones single members. A task's members cross the process boundary
+    together, which spares each member a round trip of the pool's queues (about
+    0.3-0.6 ms a member of about 8 ms in the 200-member sweep of issue #11), and
+    the single members at the end keep the workers finishing together.
+
+    Examples
+    --------
+    >>> guided_chunks(20, 2)
+    [3, 2, 2, 2, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1]
+    >>> sum(guided_chunks(199, 2)), max(guided_chunks(199, 2)), guided_chunks(199, 2)[-4:]
+    (199, 8, [1, 1, 1, 1])
+    """
+    sizes = []
+    while count > 0:
+        size = max(1, min(largest, count // (3 * workers)))
+        sizes.append(size)
+        count -= size
+    return sizes
+
+
+def run_chunk(job: Callable, chunk: list[dict]) -> list[dict]:
+    """The records of ``job`` run on each of ``chunk``'s member values, in order."""
+    return [job(values) for values in chunk]
+
+
 def _run_pool(
     job: Callable,
     tasks: list[tuple[int, dict]],
@@ -80,17 +114,25 @@ def _run_pool(
 
     The first member loads (or compiles) every kernel the members use, so workers
     forked afterwards inherit them and none pays the cache load (0.3-0.5 s) itself.
+    The others go to the workers in tasks of :func:`guided_chunks` sizes, in
+    ``tasks``' order.
     """
     first, rest = tasks[0], tasks[1:]
     yield first[0], job(first[1])
     with _process_pool(workers, (problem, first[1])) as pool:
-        futures = {pool.submit(job, values): (flat, values) for flat, values in rest}
+        futures, start = {}, 0
+        for size in guided_chunks(len(rest), workers):
+            chunk = rest[start:start + size]
+            start += size
+            futures[pool.submit(run_chunk, job, [values for _, values in chunk])] = chunk
         for future in as_completed(futures):
-            flat, values = futures[future]
+            chunk = futures[future]
             try:
-                yield flat, future.result()
+                records = future.result()
             except Exception as exc:  # noqa: BLE001 -- BrokenProcessPool and the like
-                yield flat, lost_record(values, exc)
+                records = [lost_record(values, exc) for _, values in chunk]
+            for (flat, _), record in zip(chunk, records, strict=True):
+                yield flat, record
 
 
 def dask():

@@ -164,6 +164,25 @@ def test_resume_refuses_a_different_sweep(tmp_path, capsys):
     assert "holds a different sweep" in capsys.readouterr().err
 
 
+def test_resume_refuses_members_of_another_numerics_version(tmp_path, capsys, monkeypatch):
+    out = tmp_path / "s.nc"
+    args = ["sweep", "dam-break", "--vary", "h_left=2,3", "--set", "nx=20", "--workers", "1",
+            "--quiet", "-o", str(out)]
+    assert main([*args, "--keep-members"]) == 0
+    config = members_path(out) / "sweep.json"
+    stored = json.loads(config.read_text())
+    assert stored["numerics"] == clawlike.NUMERICS_VERSION
+    out.unlink()  # as if interrupted before the file was assembled
+    for earlier in ({**stored, "numerics": stored["numerics"] - 1},
+                    {k: v for k, v in stored.items() if k != "numerics"}):  # before session 9
+        config.write_text(json.dumps(earlier))
+        assert main([*args, "--resume"]) == 2
+        err = capsys.readouterr().err
+        assert "would not be comparable" in err and f"numerics {stored['numerics']}" in err
+    config.write_text(json.dumps(stored))
+    assert main([*args, "--resume"]) == 0  # the same version resumes
+
+
 def test_parse_vary():
     assert parse_vary("a=3,5") == ("a", ["3", "5"])
     assert parse_vary("Ls=0.05:0.4:4") == ("Ls", [0.05, 0.166666666667, 0.283333333333, 0.4])

@@ -184,6 +184,20 @@ def _load_members(directory: Path, plan: SweepPlan) -> dict[int, dict[str, Any]]
     return done
 
 
+def _mismatch(directory: Path, stored: Any, config: dict[str, Any]) -> str:
+    """Why ``--resume`` refuses the interrupted sweep in ``directory``."""
+    versions = ("clawlike", "numerics")
+    if isinstance(stored, dict) and any(stored.get(k) != config[k] for k in versions) and all(
+            stored.get(k) == v for k, v in config.items() if k not in versions):
+        then = ", ".join(f"{k} {stored.get(k, '(before numerics versions were recorded)')}"
+                         for k in versions)
+        now_ = ", ".join(f"{k} {config[k]}" for k in versions)
+        return (f"{directory} holds members computed by {then}; this is {now_}: its members "
+                "would not be comparable with new ones; drop --resume and add --overwrite")
+    return (f"{directory} holds a sweep of a different configuration; repeat the original "
+            "arguments, or drop --resume and add --overwrite")
+
+
 def prepare_output(
     plan: SweepPlan,
     output: Path,
@@ -213,10 +227,7 @@ def prepare_output(
         except (OSError, ValueError):
             stored = None
         if stored is not None and stored != config:
-            raise ClawlikeInputError(
-                f"{directory} holds a sweep of a different configuration; repeat the "
-                "original arguments, or drop --resume and add --overwrite"
-            )
+            raise ClawlikeInputError(_mismatch(directory, stored, config))
         done = _load_members(directory, plan)
     directory.mkdir(exist_ok=True)
     write_atomic(directory / CONFIG_NAME, json.dumps(config, indent=1))

@@ -14,7 +14,7 @@ from clawlike.errors import ClawlikeInputError
 from clawlike.parameters import type_hints
 from clawlike.parsing import parse_values
 from clawlike.problem import coerce_value, value_type
-from clawlike.provenance import __version__
+from clawlike.provenance import NUMERICS_VERSION, __version__
 from clawlike.registry import problems
 from clawlike.settings import RunSettings
 
@@ -87,12 +87,17 @@ class SweepPlan:
         return {**self.fixed, **self.member(flat)}
 
     def configuration(self) -> dict[str, Any]:
-        """JSON-able description, compared on ``--resume``."""
+        """JSON-able description, compared on ``--resume``.
+
+        It holds ``NUMERICS_VERSION``: members computed by another numerics version
+        are not mixed with this one's in one file.
+        """
         return {
             "problem": self.problem,
             "vary": dict(zip(self.names, map(list, self.values), strict=True)),
             "fixed": self.fixed,
             "clawlike": __version__,
+            "numerics": NUMERICS_VERSION,
             **({"fields": list(self.fields)} if self.fields else {}),
         }
 

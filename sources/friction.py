@@ -106,16 +106,26 @@ def _coulomb_kernel(q, lo, hi, drive, resist, from_rest, dry_tolerance, dt):
     """:meth:`CoulombFriction.step_exact` on cells ``lo:hi`` of ``q`` (Numba), in place.
 
     For a Fortran-ordered (h, hu) ``q`` (a Simulation's), through its flat view from cell
-    ``lo``, which LLVM vectorises (the flagship's friction per step 1.48 -> 0.98 µs);
-    else cell by cell. The same numbers either way (:func:`coulomb_momentum`).
+    ``lo``: h and hu are first copied into two contiguous rows, the cells are updated there
+    and hu is copied back. LLVM vectorises the update over contiguous rows with packed
+    loads; over the interleaved view it gathered every operand and scattered every
+    result (3.1 -> 1.3-1.9 ns a cell on session 9's machine, 468 cells). Else cell by cell.
+    The same numbers either way (:func:`coulomb_momentum`).
     """
     flat = fortran_flat(q)
     if q.shape[0] == 2 and is_view(flat, q):
+        count = hi - lo
         cells = flat[2 * lo:2 * hi]
-        for k in range(hi - lo):
-            cells[2 * k + MOMENTUM] = coulomb_momentum(
-                cells[2 * k + DEPTH], cells[2 * k + MOMENTUM], drive, resist, from_rest,
-                dry_tolerance, dt)
+        rows = np.empty((2, count))  # (h, hu) de-interleaved into contiguous rows
+        depth, momentum = rows[DEPTH], rows[MOMENTUM]
+        for k in range(count):
+            depth[k] = cells[2 * k + DEPTH]
+            momentum[k] = cells[2 * k + MOMENTUM]
+        for k in range(count):
+            momentum[k] = coulomb_momentum(depth[k], momentum[k], drive, resist, from_rest,
+                                           dry_tolerance, dt)
+        for k in range(count):
+            cells[2 * k + MOMENTUM] = momentum[k]
         return
     for i in range(lo, hi):
         q[MOMENTUM, i] = coulomb_momentum(q[DEPTH, i], q[MOMENTUM, i], drive, resist,

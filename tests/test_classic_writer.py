@@ -112,6 +112,15 @@ def test_any_strings_round_trip_as_xarray_writes_them(tmp_path_factory, texts):
     assert_same_as_xarray(ds, tmp_path_factory.mktemp("strings"))
 
 
+def test_integer_attributes_at_the_ends_of_the_int32_range_are_kept(tmp_path):
+    # the classic format's int attributes are int32: its two ends are written as they are
+    path = tmp_path / "ends.nc"
+    attrs = {"largest": 2**31 - 1, "smallest": -2**31, "members": np.int32(200)}
+    write_classic(xr.Dataset({"v": (("n",), np.array([1.0]), attrs)}), path)
+    with xr.open_dataset(path) as ds:
+        assert {k: int(ds["v"].attrs[k]) for k in attrs} == {k: int(v) for k, v in attrs.items()}
+
+
 @pytest.mark.parametrize("values, attrs, error", [
     (np.array([True, False]), {}, TypeError),
     (np.array(["2020-01-01"], dtype="datetime64[ns]"), {}, TypeError),
@@ -119,6 +128,7 @@ def test_any_strings_round_trip_as_xarray_writes_them(tmp_path_factory, texts):
     (np.array(["text", None], dtype=object), {}, TypeError),
     (np.array([1.0]), {"flag": True}, TypeError),
     (np.array([1.0]), {"count": 2**31}, ValueError),
+    (np.array([1.0]), {"count": -2**31 - 1}, ValueError),
 ])
 def test_what_a_classic_file_cannot_hold_is_refused_before_writing(tmp_path, values, attrs,
                                                                    error):

@@ -96,6 +96,19 @@ def test_coulomb_friction_paths_agree(source, dt, rng):
     assert_same(*both_paths(source, q, aux, 0.0, dt, active=slice(7, 181)))
 
 
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_coulomb_friction_keeps_a_non_finite_momentum_for_the_guard(bad, rng):
+    # a wet cell's NaN or infinite momentum must come out non-finite on both paths (the
+    # guard then reports the step), never as a finite value made up by the friction
+    q, aux = random_state(rng)
+    wet = np.flatnonzero(q[0] > 1e-3)[:3]
+    q[1, wet] = bad
+    for source in (CoulombFriction(mu=0.4), CoulombFriction(slope=25.0, mu=0.3)):
+        fast, reference = both_paths(source, q, aux, 0.0, 1e-3)
+        assert_same(fast, reference)
+        assert not np.isfinite(fast[0][1, wet]).any()
+
+
 @pytest.mark.parametrize("momentum", [True, False])
 @pytest.mark.parametrize("t", [0.0, 0.2, 0.3555])
 def test_rain_paths_agree(momentum, t, rng):

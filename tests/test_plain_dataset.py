@@ -90,6 +90,9 @@ def test_a_variable_must_match_its_dimensions_and_sizes_must_agree():
     with pytest.raises(ValueError, match="not variables"):
         PlainDataset({"a": (("x",), np.zeros(3))}, coords=("x",))
     assert PlainVariable("x", np.zeros(3)).dims == ("x",)  # one name, as xarray takes it
+    assert PlainVariable(("n",), [1.0, 2.0]).shape == (2,)  # a list, as an array
+    with pytest.raises(ValueError, match="list it in coords"):  # xarray would index by it
+        PlainDataset({"x": (("x",), np.arange(3.0)), "h": (("x",), np.ones(3))})
 
 
 @given(st.integers(0, 2000), st.integers(1, 16))

@@ -7,11 +7,13 @@ the whole file stays within a few tens of seconds.
 from __future__ import annotations
 
 import json
+import os
 import signal
 import subprocess
 import sys
 import time
 
+import netCDF4
 import numpy as np
 import pytest
 import xarray as xr
@@ -19,7 +21,7 @@ import xarray as xr
 import clawlike
 from clawlike.cli import main
 from clawlike.errors import ClawlikeInputError
-from clawlike.studies.sweep import equal_members, members_path, parse_vary, sweep
+from clawlike.studies.sweep import equal_members, members_path, parse_vary, run_member, sweep
 
 PROBLEM = "sedimenting-collapse"
 COARSE = {"dx": 0.004}
@@ -164,7 +166,7 @@ def test_resume_refuses_a_different_sweep(tmp_path, capsys):
     assert "holds a different sweep" in capsys.readouterr().err
 
 
-def test_resume_refuses_members_of_another_numerics_version(tmp_path, capsys, monkeypatch):
+def test_resume_refuses_members_of_another_numerics_version(tmp_path, capsys):
     out = tmp_path / "s.nc"
     args = ["sweep", "dam-break", "--vary", "h_left=2,3", "--set", "nx=20", "--workers", "1",
             "--quiet", "-o", str(out)]
@@ -173,14 +175,75 @@ def test_resume_refuses_members_of_another_numerics_version(tmp_path, capsys, mo
     stored = json.loads(config.read_text())
     assert stored["numerics"] == clawlike.NUMERICS_VERSION
     out.unlink()  # as if interrupted before the file was assembled
-    for earlier in ({**stored, "numerics": stored["numerics"] - 1},
-                    {k: v for k, v in stored.items() if k != "numerics"}):  # before session 9
-        config.write_text(json.dumps(earlier))
+    earlier = {**stored, "numerics": stored["numerics"] - 1}
+    unrecorded = {k: v for k, v in stored.items() if k != "numerics"}  # before session 9
+    for config_then, said in ((earlier, f"numerics {stored['numerics'] - 1}"),
+                              (unrecorded, "no numerics version recorded")):
+        config.write_text(json.dumps(config_then))
         assert main([*args, "--resume"]) == 2
         err = capsys.readouterr().err
-        assert "would not be comparable" in err and f"numerics {stored['numerics']}" in err
+        assert "same arguments" in err and said in err
+        assert f"this is clawlike {clawlike.__version__}, numerics {stored['numerics']}" in err
+    # another argument as well: the configuration is different, not only the version
+    config.write_text(json.dumps({**earlier, "fields": ["h"]}))
+    assert main([*args, "--resume"]) == 2
+    assert "different configuration" in capsys.readouterr().err
     config.write_text(json.dumps(stored))
     assert main([*args, "--resume"]) == 0  # the same version resumes
+    # a finished file of another version is refused alike
+    assert not members_path(out).exists()
+    with netCDF4.Dataset(out, "a") as nc:
+        nc.sweep_configuration = json.dumps(unrecorded)
+    assert main([*args, "--resume"]) == 2
+    assert "no numerics version recorded" in capsys.readouterr().err
+
+
+def test_a_varied_name_that_is_also_a_stored_profile_is_refused_before_any_run(capsys):
+    # lake-at-rest has a parameter "surface", the name of a profile a sweep stores by default
+    args = ["sweep", "lake-at-rest", "--vary", "surface=1.0,1.2", "--set", "nx=20",
+            "--set", "t_final=0.1", "--workers", "1", "--quiet"]
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert "--vary surface" in err and "--fields b" in err
+    assert main([*args, "--fields", "b"]) == 0  # the suggested way out works
+
+
+def _dies_with_h_left_3(problem, values, fields=()):
+    """run_member, except that the worker process dies with the member h_left = 3."""
+    if values["h_left"] == 3.0:
+        os._exit(3)
+    return run_member(problem, values, fields)
+
+
+def test_members_lost_with_their_worker_are_run_again_by_resume(tmp_path, monkeypatch):
+    from clawlike.studies.sweep import executors
+
+    out = tmp_path / "s.nc"
+    values = {"nx": 20, "t_final": 0.1}
+    vary = {"h_left": [2.0, 2.5, 3.0, 3.5, 4.0, 4.5]}
+    monkeypatch.setattr(executors, "run_member", _dies_with_h_left_3)
+    ds = sweep("dam-break", vary, values, workers=2, output=out)
+    errors = [str(e) for e in ds["error"].values]
+    assert errors[2].startswith("worker lost:")  # the member whose worker died
+    assert members_path(out).is_dir()  # kept: the lost members are to be run again
+    monkeypatch.undo()
+    again = sweep("dam-break", vary, values, workers=1, output=out, resume=True)
+    assert (again["error"].values == "").all()
+    assert not members_path(out).exists()
+    assert again.attrs["members_computed"] == sum(e.startswith("worker lost:") for e in errors)
+    assert equal_members(again, sweep("dam-break", vary, values, workers=1))
+
+
+def test_an_exception_escaping_a_member_is_that_members_alone():
+    from clawlike.studies.sweep.executors import run_chunk
+
+    def job(values):
+        if values["k"] == 1:
+            raise MemoryError("no room")
+        return {"values": values, "error": ""}
+
+    records = run_chunk(job, [{"k": 0}, {"k": 1}, {"k": 2}])
+    assert [r["error"] for r in records] == ["", "worker lost: MemoryError: no room", ""]
 
 
 def test_parse_vary():
@@ -246,3 +309,18 @@ def test_resumed_members_keep_every_bit_of_their_profiles(tmp_path):
     assert equal_members(ran, resumed, ignore=())
     with xr.open_dataset(out) as reread:
         assert equal_members(ran, reread, ignore=())
+
+
+def test_a_two_parameter_map_of_a_problem_without_a_run_out(tmp_path):
+    # dam-break reports no runout_m: the map shows its first float summary value that varies
+    from clawlike.studies.sweep.plots import map_variable
+
+    figure = tmp_path / "map.png"
+    assert main(["sweep", "dam-break", "--vary", "h_left=2,3", "--vary", "h_right=0.5,1",
+                 "--set", "nx=20", "--workers", "1", "--quiet", "--figure", str(figure)]) == 0
+    assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    ds = sweep("dam-break", {"h_left": [2.0, 3.0], "h_right": [0.5, 1.0]}, {"nx": 20},
+               workers=1)
+    chosen = map_variable(ds)
+    assert chosen not in ("t_final_s", "wall_time_s", "compile_time_s", "ns_per_cell_step")
+    assert float(ds[chosen].min()) < float(ds[chosen].max())

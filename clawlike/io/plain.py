@@ -55,6 +55,7 @@ class PlainVariable:
     def __post_init__(self):
         dims = (self.dims,) if isinstance(self.dims, str) else tuple(self.dims)  # as xarray
         object.__setattr__(self, "dims", dims)
+        object.__setattr__(self, "values", np.asarray(self.values))
         if np.ndim(self.values) != len(self.dims):
             raise ValueError(f"dims {self.dims} do not match values of shape "
                              f"{np.shape(self.values)}")
@@ -101,7 +102,14 @@ class PlainDataset:
     Raises
     ------
     ValueError
-        A coordinate name that is not a variable, or one dimension with two sizes.
+        A coordinate name that is not a variable, a variable named after its own
+        dimension but not a coordinate, or one dimension with two sizes.
+
+    Notes
+    -----
+    ``variables`` keeps the order given; ``to_xarray()`` puts the dimension
+    coordinates after the other variables, so give them last (as the sweep does)
+    for both to list the variables alike.
     """
 
     def __init__(self, variables: Mapping[str, Any], coords: Iterable[str] = (),
@@ -112,6 +120,9 @@ class PlainDataset:
         unknown = coords - set(self.variables)
         if unknown:
             raise ValueError(f"coordinates {sorted(unknown)} are not variables")
+        own = [n for n, v in self.variables.items() if v.dims == (n,) and n not in coords]
+        if own:  # xarray makes it an index coordinate: both kinds must agree on what it is
+            raise ValueError(f"{own[0]} is named after its dimension: list it in coords")
         self._coords = coords
         self.attrs = dict(attrs or {})
         self.sizes = self._sizes()

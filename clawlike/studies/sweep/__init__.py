@@ -31,8 +31,8 @@ and ``--resume`` skips the members found there. The final file is assembled
 when every member is done, written to ``OUT.nc.tmp`` and renamed to
 ``OUT.nc``; the sidecar directory is then removed (kept with
 ``keep_members``). A member lost with its worker (a crash of the process, not
-an exception of the run) is reported in ``error`` but not stored, so
-``--resume`` runs it again.
+an exception of the run) is reported in ``error`` but not stored, and the
+directory is then kept beside the file, so ``--resume`` runs it again.
 
 Modules: :mod:`.plan` (what to run), :mod:`.members` (one member, the sidecar of
 finished members), :mod:`.executors` (serial, process pool, dask), :mod:`.dataset`

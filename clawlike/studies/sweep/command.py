@@ -18,7 +18,7 @@ from clawlike.io.plain import PlainDataset
 from clawlike.io.signals import RunInterrupted, SignalGuard
 from clawlike.parsing import PROBLEM_HELP, SET_HELP, parse_set, positive_int
 from clawlike.studies.sweep.driver import run_sweep
-from clawlike.studies.sweep.members import members_path, now
+from clawlike.studies.sweep.members import LOST_PREFIX, members_path, now
 from clawlike.studies.sweep.plan import parse_vary_options
 from clawlike.studies.sweep.plots import HEADLINE, plot_sweep
 
@@ -137,6 +137,11 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             f"clawlike: {failed} of {ds.attrs['members']} members failed (first: {first})",
             file=sys.stderr,
         )
+    lost = sum(1 for e in ds["error"].values.ravel() if str(e).startswith(LOST_PREFIX))
+    if lost and args.output:
+        print(f"clawlike: {lost} members were lost with their worker; "
+              f"{members_path(args.output)} is kept: repeat the command with --resume to "
+              "run them again", file=sys.stderr)
     if args.figure:
         figure_ds = ds.to_xarray() if isinstance(ds, PlainDataset) else ds
         print(plot_sweep(figure_ds, args.figure, highlight=args.highlight), file=sys.stderr)

@@ -20,7 +20,7 @@ from clawlike.io.plain import PlainDataset
 from clawlike.provenance import __version__
 from clawlike.registry import problems
 from clawlike.settings import SETTING_HELP
-from clawlike.studies.sweep.members import canonical
+from clawlike.studies.sweep.members import canonical, configuration_mismatch
 from clawlike.studies.sweep.plan import SweepPlan
 
 __all__ = ["MACHINE_DEPENDENT", "SUMMARY_METADATA", "assemble", "assemble_plain", "equal_members",
@@ -88,10 +88,12 @@ def finished_sweep(plan: SweepPlan, output: Path):
     except (OSError, ValueError):
         return None
     stored = ds.attrs.get("sweep_configuration")
-    if stored is None or json.loads(stored) != canonical(plan.configuration()):
-        raise ClawlikeInputError(
-            f"{output} holds a different sweep; drop --resume and add --overwrite to replace it"
-        )
+    stored = json.loads(stored) if stored is not None else None
+    config = canonical(plan.configuration())
+    if stored != config:
+        raise ClawlikeInputError(configuration_mismatch(
+            output, stored, config,
+            f"{output} holds a different sweep; drop --resume and add --overwrite to replace it"))
     ds.attrs.update(members_computed=np.int32(0), members_reused=np.int32(plan.size))
     return ds
 

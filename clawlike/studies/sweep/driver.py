@@ -20,6 +20,7 @@ from clawlike.studies.sweep.dataset import assemble_plain, finished_sweep, write
 from clawlike.studies.sweep.executors import dask, executor
 from clawlike.studies.sweep.members import (
     NO_FIELDS,
+    PROFILES,
     member_file,
     member_json,
     members_path,
@@ -159,7 +160,8 @@ def run_sweep(
     ds.attrs.update(members_computed=np.int32(computed), members_reused=np.int32(len(done)))
     if output is not None:
         write_dataset(ds, output)
-        if not keep_members:
+        lost = any(record.get("lost") for record in records.values())
+        if not keep_members and not lost:  # members lost with a worker: --resume reruns them
             shutil.rmtree(directory, ignore_errors=True)
     return ds
 
@@ -177,8 +179,9 @@ def _bar(plan: SweepPlan, initial: int, enabled: bool):
 
 
 def check_fields(plan: SweepPlan) -> None:
-    """Refuse, before any run, a ``fields`` name the problem does not write."""
-    if not plan.fields or plan.fields == NO_FIELDS:
+    """Refuse, before any run, a ``fields`` name the problem does not write, or a varied
+    name that is also the name of a stored profile (the two would share one variable)."""
+    if plan.fields == NO_FIELDS:
         return
     try:
         sim = simulation(plan.problem, **plan.member_values(0))
@@ -189,3 +192,11 @@ def check_fields(plan: SweepPlan) -> None:
     if unknown:
         raise ClawlikeInputError(f"--fields {','.join(unknown)}: {plan.problem} writes "
                                  f"{', '.join(known)} (or none)")
+    stored = list(plan.fields) or [n for n in PROFILES if n in known] or list(sim.rp.components)
+    shared = [name for name in plan.names if name in stored]
+    if shared:
+        others = ",".join(n for n in stored if n not in shared) or "none"
+        raise ClawlikeInputError(
+            f"--vary {shared[0]}: the sweep also stores the final profile {shared[0]!r}, "
+            f"and the two cannot share one variable; store other fields (e.g. --fields "
+            f"{others})")

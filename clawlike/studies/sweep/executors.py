@@ -17,7 +17,8 @@ from clawlike.errors import ClawlikeInputError
 from clawlike.studies.sweep.members import lost_record, run_member
 from clawlike.studies.sweep.plan import SweepPlan
 
-__all__ = ["DASK_HINT", "MAX_CHUNK", "dask", "executor", "guided_chunks", "run_chunk"]
+__all__ = ["CHUNK_SECONDS", "DASK_HINT", "MAX_CHUNK", "dask", "executor", "guided_chunks",
+           "largest_chunk", "run_chunk"]
 
 
 DASK_HINT = 'the dask scheduler needs dask.distributed: pip install "clawlike[dask]"'
@@ -73,6 +74,10 @@ def _stop_pool(pool: ProcessPoolExecutor) -> None:
 #: Largest number of members a pool worker runs per task (see :func:`guided_chunks`).
 MAX_CHUNK = 8
 
+#: Run time [s] a task may hold at most, judged by the first member's: the members a
+#: task has finished reach the parent (and the member files) only with the whole task.
+CHUNK_SECONDS = 0.05
+
 
 def guided_chunks(count: int, workers: int, largest: int = MAX_CHUNK) -> list[int]:
     """Sizes of the consecutive tasks ``count`` members are cut into for ``workers`` workers.
@@ -99,9 +104,37 @@ def guided_chunks(count: int, workers: int, largest: int = MAX_CHUNK) -> list[in
     return sizes
 
 
+def largest_chunk(first: dict) -> int:
+    """How many members a task may hold, from the first member's record.
+
+    As many as run in :data:`CHUNK_SECONDS` by the first member's run time (its
+    ``wall_time_s``, without the compile or cache load), at most :data:`MAX_CHUNK`;
+    one when that is unknown (a failed first member). An interrupted sweep then
+    loses at most about that much finished work a worker, and the progress bar
+    moves at least as often.
+
+    >>> largest_chunk({"summary": {"wall_time_s": 0.008}}), largest_chunk({"summary": {}})
+    (6, 1)
+    """
+    seconds = first.get("summary", {}).get("wall_time_s")
+    if not seconds or not seconds > 0.0:
+        return 1
+    return max(1, min(MAX_CHUNK, int(CHUNK_SECONDS / seconds)))
+
+
 def run_chunk(job: Callable, chunk: list[dict]) -> list[dict]:
-    """The records of ``job`` run on each of ``chunk``'s member values, in order."""
-    return [job(values) for values in chunk]
+    """The records of ``job`` run on each of ``chunk``'s member values, in order.
+
+    An exception that escapes a member (``job`` records those of the run itself) is
+    that member's, as a lost record: the chunk's other members keep their records.
+    """
+    records = []
+    for values in chunk:
+        try:
+            records.append(job(values))
+        except Exception as exc:  # noqa: BLE001 -- e.g. MemoryError while building the record
+            records.append(lost_record(values, exc))
+    return records
 
 
 def _run_pool(
@@ -114,14 +147,15 @@ def _run_pool(
 
     The first member loads (or compiles) every kernel the members use, so workers
     forked afterwards inherit them and none pays the cache load (0.3-0.5 s) itself.
-    The others go to the workers in tasks of :func:`guided_chunks` sizes, in
-    ``tasks``' order.
+    The others go to the workers in tasks of :func:`guided_chunks` sizes (at most
+    :func:`largest_chunk` members), in ``tasks``' order.
     """
     first, rest = tasks[0], tasks[1:]
-    yield first[0], job(first[1])
+    record = job(first[1])
+    yield first[0], record
     with _process_pool(workers, (problem, first[1])) as pool:
         futures, start = {}, 0
-        for size in guided_chunks(len(rest), workers):
+        for size in guided_chunks(len(rest), workers, largest_chunk(record)):
             chunk = rest[start:start + size]
             start += size
             futures[pool.submit(run_chunk, job, [values for _, values in chunk])] = chunk

@@ -20,8 +20,9 @@ from clawlike.errors import ClawlikeInputError
 from clawlike.io.metadata import aux_variable_names, frame_fields
 from clawlike.studies.sweep.plan import SweepPlan
 
-__all__ = ["NO_FIELDS", "PROFILES", "canonical", "lost_record", "member_file", "member_json",
-           "members_path", "now", "prepare_output", "run_member", "write_atomic"]
+__all__ = ["LOST_PREFIX", "NO_FIELDS", "PROFILES", "canonical", "configuration_mismatch",
+           "lost_record", "member_file", "member_json", "members_path", "now", "prepare_output",
+           "run_member", "write_atomic"]
 
 
 MEMBERS_SUFFIX = ".members"
@@ -97,12 +98,16 @@ def run_member(problem: str, values: Mapping[str, Any],
     return record
 
 
+#: How the ``error`` of a member lost with its worker begins.
+LOST_PREFIX = "worker lost: "
+
+
 def lost_record(values: Mapping[str, Any], exc: BaseException) -> dict[str, Any]:
     """Record of a member whose worker failed (not stored: ``--resume`` retries it)."""
     text = " ".join(str(exc).split()) or "(no message)"
     return {
         "values": dict(values),
-        "error": f"worker lost: {type(exc).__name__}: {text}",
+        "error": f"{LOST_PREFIX}{type(exc).__name__}: {text}",
         "summary": {},
         "grid": None,
         "profiles": {},
@@ -184,18 +189,24 @@ def _load_members(directory: Path, plan: SweepPlan) -> dict[int, dict[str, Any]]
     return done
 
 
-def _mismatch(directory: Path, stored: Any, config: dict[str, Any]) -> str:
-    """Why ``--resume`` refuses the interrupted sweep in ``directory``."""
+def configuration_mismatch(where: Path | str, stored: Any, config: dict[str, Any],
+                           otherwise: str) -> str:
+    """Why ``--resume`` refuses the sweep stored in ``where`` (an interrupted one, or a file):
+    the versions that made it when only they differ from ``config``, else ``otherwise``."""
     versions = ("clawlike", "numerics")
-    if isinstance(stored, dict) and any(stored.get(k) != config[k] for k in versions) and all(
-            stored.get(k) == v for k, v in config.items() if k not in versions):
-        then = ", ".join(f"{k} {stored.get(k, '(before numerics versions were recorded)')}"
-                         for k in versions)
-        now_ = ", ".join(f"{k} {config[k]}" for k in versions)
-        return (f"{directory} holds members computed by {then}; this is {now_}: its members "
-                "would not be comparable with new ones; drop --resume and add --overwrite")
-    return (f"{directory} holds a sweep of a different configuration; repeat the original "
-            "arguments, or drop --resume and add --overwrite")
+
+    def rest(configuration: dict) -> dict:
+        return {k: v for k, v in configuration.items() if k not in versions}
+
+    def recorded(configuration: dict) -> str:
+        return ", ".join(f"{k} {configuration[k]}" if k in configuration
+                         else f"no {k} version recorded" for k in versions)
+
+    if isinstance(stored, dict) and rest(stored) == rest(config):
+        return (f"{where} holds a sweep of the same arguments made by {recorded(stored)}; "
+                f"this is {recorded(config)}, whose members could differ from those: drop "
+                "--resume and add --overwrite to run it again")
+    return otherwise
 
 
 def prepare_output(
@@ -227,7 +238,10 @@ def prepare_output(
         except (OSError, ValueError):
             stored = None
         if stored is not None and stored != config:
-            raise ClawlikeInputError(_mismatch(directory, stored, config))
+            raise ClawlikeInputError(configuration_mismatch(
+                directory, stored, config,
+                f"{directory} holds a sweep of a different configuration; repeat the "
+                "original arguments, or drop --resume and add --overwrite"))
         done = _load_members(directory, plan)
     directory.mkdir(exist_ok=True)
     write_atomic(directory / CONFIG_NAME, json.dumps(config, indent=1))

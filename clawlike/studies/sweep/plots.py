@@ -183,12 +183,39 @@ def curves_figure(ds):
     return fig
 
 
+#: Summary values that depend on the machine, not on the members' values (never mapped).
+_MACHINE = ("wall_time_s", "ns_per_cell_step", "compile_time_s")
+
+
+def map_variable(ds) -> str:
+    """What a two-parameter map shows: the run-out (or the first headline value the members
+    report), else their first float summary value that is not a timing and varies over
+    the members (else the first such value).
+
+    Raises ClawlikeInputError when the members report none (every member failed).
+    """
+    dims = tuple(ds["error"].dims)
+    candidates = [n for n in ds.data_vars
+                  if ds[n].dims == dims and ds[n].dtype.kind == "f" and n not in _MACHINE]
+
+    def varies(name: str) -> bool:
+        values = ds[name].values[np.isfinite(ds[name].values)]
+        return values.size > 1 and values.min() < values.max()
+
+    found = next((n for n in HEADLINE if n in ds), None) or next(
+        (n for n in candidates if varies(n)), None) or next(iter(candidates), None)
+    if found is None:
+        raise ClawlikeInputError("--figure: the members report no value to map")
+    return found
+
+
 def plot_sweep(ds, path: str | Path, highlight: float | None = None) -> Path:
     """Figure of a sweep: curves against one varied parameter, or :func:`plot_map` for two."""
     dims = list(ds["error"].dims)
     numeric = [d for d in dims if ds[d].dtype.kind in "if"]
     if len(dims) == 2 and len(numeric) == 2:
-        return plot_map(ds, dims[0], dims[1], path, highlight=highlight)
+        return plot_map(ds, dims[0], dims[1], path, variable=map_variable(ds),
+                        highlight=highlight)
     if len(dims) != 1 or not numeric:
         raise ClawlikeInputError("--figure draws sweeps over one or two numeric parameters")
     return _save(curves_figure(ds), path)

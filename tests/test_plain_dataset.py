@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 from clawlike.io.plain import PlainDataset, PlainVariable
 from clawlike.studies.sweep.command import _members_json, _table
 from clawlike.studies.sweep.dataset import assemble_plain, write_dataset
-from clawlike.studies.sweep.executors import MAX_CHUNK, guided_chunks
+from clawlike.studies.sweep.executors import CHUNK_SECONDS, MAX_CHUNK, chunk_size
 from clawlike.studies.sweep.members import run_member
 from clawlike.studies.sweep.plan import make_plan
 
@@ -95,11 +95,19 @@ def test_a_variable_must_match_its_dimensions_and_sizes_must_agree():
         PlainDataset({"x": (("x",), np.arange(3.0)), "h": (("x",), np.ones(3))})
 
 
-@given(st.integers(0, 2000), st.integers(1, 16))
-def test_guided_chunks_cover_every_member_once_and_end_with_single_members(count, workers):
-    sizes = guided_chunks(count, workers)
-    assert sum(sizes) == count
+@given(st.integers(0, 2000), st.integers(1, 16),
+       st.one_of(st.none(), st.floats(1e-6, 10.0)))
+def test_pool_tasks_cover_every_member_once_and_end_with_single_members(count, workers,
+                                                                        seconds):
+    sizes, left = [], count
+    while left > 0:
+        sizes.append(chunk_size(left, workers, seconds))
+        left -= sizes[-1]
+    assert sum(sizes) == count and left == 0
     assert all(1 <= s <= MAX_CHUNK for s in sizes)
+    # a task holds at most CHUNK_SECONDS of members (one member if that is more, or unknown)
+    bound = 1 if seconds is None else max(1, int(CHUNK_SECONDS / seconds))
+    assert all(s <= bound for s in sizes)
     assert sizes == sorted(sizes, reverse=True)  # large tasks first, single members last
     if count >= 3 * workers:  # the last 3 x workers members go one by one
         assert sizes[-3 * workers:] == [1] * (3 * workers)

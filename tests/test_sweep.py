@@ -49,6 +49,16 @@ def test_process_pool_gives_the_same_numbers(serial):
     assert equal_members(serial, pooled)
 
 
+def test_a_pool_of_many_tasks_gives_every_member_once_and_the_same_numbers():
+    # 14 members: the first in this process, the others in tasks of one or more members
+    vary = {"h_left": [2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0], "h_right": [0.5, 1.0]}
+    values = {"nx": 20, "t_final": 0.2, "max_steps": 100_000}
+    serial = sweep("dam-break", vary, values, workers=1)
+    pooled = sweep("dam-break", vary, values, workers=2)
+    assert equal_members(serial, pooled)
+    assert (pooled["error"].values == "").all() and pooled.attrs["members_computed"] == 14
+
+
 def test_failed_members_are_recorded_and_the_rest_complete():
     ds = sweep(PROBLEM, {"a": [3, -1], "max_steps": [5, 100_000]}, COARSE, workers=2)
     error = ds["error"]

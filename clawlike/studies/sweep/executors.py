@@ -2,23 +2,25 @@
 
 from __future__ import annotations
 
+import collections
 import contextlib
 import functools
 import multiprocessing
 import os
 import signal
+import statistics
 import sys
 import threading
 from collections.abc import Callable, Iterator
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
 from clawlike.api import configure
 from clawlike.errors import ClawlikeInputError
 from clawlike.studies.sweep.members import lost_record, run_member
 from clawlike.studies.sweep.plan import SweepPlan
 
-__all__ = ["CHUNK_SECONDS", "DASK_HINT", "MAX_CHUNK", "dask", "executor", "guided_chunks",
-           "largest_chunk", "run_chunk"]
+__all__ = ["CHUNK_SECONDS", "DASK_HINT", "MAX_CHUNK", "QUEUED_PER_WORKER", "chunk_size", "dask",
+           "executor", "run_chunk"]
 
 
 DASK_HINT = 'the dask scheduler needs dask.distributed: pip install "clawlike[dask]"'
@@ -71,55 +73,40 @@ def _stop_pool(pool: ProcessPoolExecutor) -> None:
             process.terminate()
 
 
-#: Largest number of members a pool worker runs per task (see :func:`guided_chunks`).
+#: Largest number of members a pool worker runs per task (see :func:`chunk_size`).
 MAX_CHUNK = 8
 
-#: Run time [s] a task may hold at most, judged by the first member's: the members a
-#: task has finished reach the parent (and the member files) only with the whole task.
+#: Run time [s] a task may hold at most: the members a task has finished reach the
+#: parent (and the member files) only with the whole task.
 CHUNK_SECONDS = 0.05
 
+#: Tasks kept queued per worker, so that no worker waits for the parent between tasks.
+QUEUED_PER_WORKER = 2
 
-def guided_chunks(count: int, workers: int, largest: int = MAX_CHUNK) -> list[int]:
-    """Sizes of the consecutive tasks ``count`` members are cut into for ``workers`` workers.
 
-    Guided scheduling: each task takes a third of a worker's share of what is left
-    (at most ``largest`` members, at least one), so the first tasks are large and
-    the last ones single members. A task's members cross the process boundary
-    together, which spares each member a round trip of the pool's queues (about
-    0.3-0.6 ms a member of about 8 ms in the 200-member sweep of issue #11), and
-    the single members at the end keep the workers finishing together.
+def chunk_size(remaining: int, workers: int, member_seconds: float | None) -> int:
+    """How many of the ``remaining`` members the next pool task takes.
+
+    Guided scheduling: a third of a worker's share of what is left, so that the last
+    tasks are single members and the workers finish together; at most as many as run
+    in :data:`CHUNK_SECONDS` at ``member_seconds`` each (a typical member's run time,
+    None while unknown: one member), and at most :data:`MAX_CHUNK`. A task's members
+    cross the process boundary together, which spares each a round trip of the pool's
+    queues (about 0.3-0.6 ms a member of about 8 ms in the 200-member sweep of issue
+    #11); the bound keeps what an interrupted sweep loses to about 50 ms a worker.
 
     Examples
     --------
-    >>> guided_chunks(20, 2)
-    [3, 2, 2, 2, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1]
-    >>> sum(guided_chunks(199, 2)), max(guided_chunks(199, 2)), guided_chunks(199, 2)[-4:]
-    (199, 8, [1, 1, 1, 1])
+    >>> chunk_size(199, 2, 0.008), chunk_size(199, 2, None), chunk_size(5, 2, 0.008)
+    (6, 1, 1)
+    >>> chunk_size(199, 2, 1e-4), chunk_size(30, 2, 1e-4), chunk_size(199, 2, 2.0)
+    (8, 5, 1)
     """
-    sizes = []
-    while count > 0:
-        size = max(1, min(largest, count // (3 * workers)))
-        sizes.append(size)
-        count -= size
-    return sizes
-
-
-def largest_chunk(first: dict) -> int:
-    """How many members a task may hold, from the first member's record.
-
-    As many as run in :data:`CHUNK_SECONDS` by the first member's run time (its
-    ``wall_time_s``, without the compile or cache load), at most :data:`MAX_CHUNK`;
-    one when that is unknown (a failed first member). An interrupted sweep then
-    loses at most about that much finished work a worker, and the progress bar
-    moves at least as often.
-
-    >>> largest_chunk({"summary": {"wall_time_s": 0.008}}), largest_chunk({"summary": {}})
-    (6, 1)
-    """
-    seconds = first.get("summary", {}).get("wall_time_s")
-    if not seconds or not seconds > 0.0:
-        return 1
-    return max(1, min(MAX_CHUNK, int(CHUNK_SECONDS / seconds)))
+    if member_seconds is None or not member_seconds > 0.0:
+        largest = 1
+    else:
+        largest = max(1, min(MAX_CHUNK, int(CHUNK_SECONDS / member_seconds)))
+    return max(1, min(largest, remaining // (3 * workers)))
 
 
 def run_chunk(job: Callable, chunk: list[dict]) -> list[dict]:
@@ -147,26 +134,40 @@ def _run_pool(
 
     The first member loads (or compiles) every kernel the members use, so workers
     forked afterwards inherit them and none pays the cache load (0.3-0.5 s) itself.
-    The others go to the workers in tasks of :func:`guided_chunks` sizes (at most
-    :func:`largest_chunk` members), in ``tasks``' order.
+    The others go to the workers in ``tasks``' order, in tasks of :func:`chunk_size`
+    members, sized by the median run time of the members the workers have returned
+    (the first member's, in this process, includes its first-run costs); a few tasks
+    are kept queued per worker.
     """
     first, rest = tasks[0], tasks[1:]
-    record = job(first[1])
-    yield first[0], record
+    yield first[0], job(first[1])
+    pending = collections.deque(rest)
+    seconds: list[float] = []
     with _process_pool(workers, (problem, first[1])) as pool:
-        futures, start = {}, 0
-        for size in guided_chunks(len(rest), workers, largest_chunk(record)):
-            chunk = rest[start:start + size]
-            start += size
-            futures[pool.submit(run_chunk, job, [values for _, values in chunk])] = chunk
-        for future in as_completed(futures):
-            chunk = futures[future]
-            try:
-                records = future.result()
-            except Exception as exc:  # noqa: BLE001 -- BrokenProcessPool and the like
-                records = [lost_record(values, exc) for _, values in chunk]
-            for (flat, _), record in zip(chunk, records, strict=True):
-                yield flat, record
+        queued: dict = {}
+
+        def submit() -> None:
+            size = chunk_size(len(pending), workers,
+                              statistics.median(seconds) if seconds else None)
+            chunk = [pending.popleft() for _ in range(min(size, len(pending)))]
+            queued[pool.submit(run_chunk, job, [values for _, values in chunk])] = chunk
+
+        while pending and len(queued) < QUEUED_PER_WORKER * workers:
+            submit()
+        while queued:
+            finished, _ = wait(queued, return_when=FIRST_COMPLETED)
+            for future in finished:
+                chunk = queued.pop(future)
+                try:
+                    records = future.result()
+                except Exception as exc:  # noqa: BLE001 -- BrokenProcessPool and the like
+                    records = [lost_record(values, exc) for _, values in chunk]
+                seconds += [r["summary"]["wall_time_s"] for r in records
+                            if isinstance(r.get("summary", {}).get("wall_time_s"), float)]
+                if pending:
+                    submit()
+                for (flat, _), record in zip(chunk, records, strict=True):
+                    yield flat, record
 
 
 def dask():

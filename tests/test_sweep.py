@@ -334,3 +334,22 @@ def test_a_two_parameter_map_of_a_problem_without_a_run_out(tmp_path):
     chosen = map_variable(ds)
     assert chosen not in ("t_final_s", "wall_time_s", "compile_time_s", "ns_per_cell_step")
     assert float(ds[chosen].min()) < float(ds[chosen].max())
+
+
+def test_a_first_member_that_raises_any_error_is_recorded_and_the_others_run(monkeypatch):
+    # the check of the stored fields builds member 0 before the sweep: whatever it raises
+    # is that member's to report, as a run's error (not the sweep's)
+    from clawlike.registry import problems as registry
+
+    cls = registry.get("dam-break")
+    original = cls.initial_state
+
+    def initial_state(self, grid):
+        if self.h_left == 2.0:
+            raise ValueError("a problem's own bug")
+        return original(self, grid)
+
+    monkeypatch.setattr(cls, "initial_state", initial_state)
+    ds = sweep("dam-break", {"h_left": [2.0, 3.0]}, {"nx": 20, "t_final": 0.1}, workers=1)
+    errors = list(ds["error"].values)
+    assert errors[0].startswith("ValueError: a problem's own bug") and errors[1] == ""

@@ -185,7 +185,7 @@ def check_fields(plan: SweepPlan) -> None:
         return
     try:
         sim = simulation(plan.problem, **plan.member_values(0))
-    except ClawlikeInputError:  # a bad member reports itself when it runs
+    except Exception:  # noqa: BLE001 -- a bad member reports itself when it runs
         return
     known = [name for name, *_ in sim_layout(sim).fields]
     unknown = [name for name in plan.fields if name not in known]

@@ -14,6 +14,7 @@ import numpy as np
 
 from clawlike.errors import ClawlikeInputError
 from clawlike.studies.labels import axis_label, symbol
+from clawlike.studies.sweep.dataset import MACHINE_DEPENDENT
 
 __all__ = ["HEADLINE", "map_figure", "plot_map", "plot_sweep"]
 
@@ -183,20 +184,17 @@ def curves_figure(ds):
     return fig
 
 
-#: Summary values that depend on the machine, not on the members' values (never mapped).
-_MACHINE = ("wall_time_s", "ns_per_cell_step", "compile_time_s")
-
-
 def map_variable(ds) -> str:
     """What a two-parameter map shows: the run-out (or the first headline value the members
-    report), else their first float summary value that is not a timing and varies over
+    report), else their first float summary value that is not machine dependent
+    (:data:`~clawlike.studies.sweep.dataset.MACHINE_DEPENDENT`) and varies over
     the members (else the first such value).
 
     Raises ClawlikeInputError when the members report none (every member failed).
     """
     dims = tuple(ds["error"].dims)
     candidates = [n for n in ds.data_vars
-                  if ds[n].dims == dims and ds[n].dtype.kind == "f" and n not in _MACHINE]
+                  if ds[n].dims == dims and ds[n].dtype.kind == "f" and n not in MACHINE_DEPENDENT]
 
     def varies(name: str) -> bool:
         values = ds[name].values[np.isfinite(ds[name].values)]

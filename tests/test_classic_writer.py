@@ -15,6 +15,7 @@ import xarray as xr
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from clawlike.io import classic
 from clawlike.io.classic import write_classic
 from clawlike.studies.sweep import sweep
 from clawlike.studies.sweep.dataset import write_dataset
@@ -79,6 +80,23 @@ def mixed_dataset() -> xr.Dataset:
 
 def test_mixed_dataset_reads_back_as_xarrays_own_file(tmp_path):
     assert_same_as_xarray(mixed_dataset(), tmp_path, no_fill=("mu", "x", "x_bnds", "x_member"))
+
+
+def test_one_define_phase_gives_the_bytes_of_netcdf4s_own_define_calls(tmp_path, monkeypatch):
+    """Large profiles defined before other variables (the layout whose moves the single
+    define phase spares): the file is byte for byte the one written through netCDF4's
+    own ``Dataset``, which leaves and re-enters define mode at every definition; that
+    file also passes xarray's structure check."""
+    ds = mixed_dataset()
+    ds["surface"] = (("mu", "name", "x", "y"), np.linspace(0.0, 1.0, 2 * 2 * 3 * 5000)
+                     .reshape(2, 2, 3, 5000))
+    ds["later"] = (("mu",), [1.0, 2.0], {"units": "m", "long_name": "defined after"})
+    no_fill = ("mu", "x", "x_bnds", "x_member")
+    write_classic(ds, tmp_path / "one_phase.nc", no_fill=no_fill)
+    assert classic._one_define_phase(netCDF4.Dataset) is not netCDF4.Dataset
+    monkeypatch.setattr(classic, "_one_define_phase", lambda dataset: dataset)
+    assert_same_as_xarray(ds, tmp_path, no_fill=no_fill)  # writes ours.nc the plain way
+    assert (tmp_path / "one_phase.nc").read_bytes() == (tmp_path / "ours.nc").read_bytes()
 
 
 def test_coordinates_attributes_as_xarray_writes_them(tmp_path):

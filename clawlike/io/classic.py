@@ -8,6 +8,14 @@ than a 1-member one. :func:`write_classic` defines every dimension, variable
 and attribute first, then writes each variable's data once, with the library's
 prefill switched off (every byte is written by the data).
 
+netCDF4-python itself leaves define mode after each variable or attribute it
+defines (``Dataset._enddef``) and re-enters it for the next, so the library still
+moved the data of every variable defined before: with the 1.6 MB profiles among
+them, 2-4 ms for each later variable, 0.03 s of that sweep's 0.04 s write.
+:func:`_one_define_phase` gives a ``Dataset`` that stays in define mode until its
+``end_definitions()``: the file is laid out once (the same bytes, checked in
+``tests/test_classic_writer.py``).
+
 It writes what ``to_netcdf(format="NETCDF3_64BIT")`` writes for the types the
 project's datasets hold, so that ``xarray.open_dataset`` reads back an identical
 dataset (``tests/test_classic_writer.py`` checks it against xarray's own writer):
@@ -27,6 +35,7 @@ dataset (``tests/test_classic_writer.py`` checks it against xarray's own writer)
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -140,7 +149,7 @@ def write_classic(ds, path: str | Path, *, no_fill: Iterable[str] = ()) -> None:
     for name in data:  # refused before the file is opened
         _checked_attributes(name, ds.variables[name].attrs)
     _checked_attributes("global", ds.attrs)
-    with netCDF4.Dataset(path, "w", format=FILE_FORMAT) as nc:
+    with _one_define_phase(netCDF4.Dataset)(path, "w", format=FILE_FORMAT) as nc:
         nc.set_fill_off()
         for dim, size in ds.sizes.items():
             nc.createDimension(dim, size)
@@ -151,8 +160,36 @@ def write_classic(ds, path: str | Path, *, no_fill: Iterable[str] = ()) -> None:
         if global_coordinates:
             attrs["coordinates"] = global_coordinates
         nc.setncatts(attrs)
+        if hasattr(nc, "end_definitions"):
+            nc.end_definitions()
         for name, values in data.items():
             nc[name][...] = values
+
+
+@functools.cache
+def _one_define_phase(dataset: type) -> type:
+    """A subclass of netCDF4's ``Dataset`` that stays in define mode until its
+    ``end_definitions()`` (classic formats), or ``dataset`` itself where netCDF4
+    has no ``_enddef`` to override (a version that works otherwise).
+
+    netCDF4-python calls ``_enddef()`` after defining each variable and attribute
+    of a classic file, and ``_redef()`` before the next (an error while already in
+    define mode, which it ignores). Each ``nc_enddef`` lays the file out anew and
+    moves what precedes; deferring it to ``end_definitions()`` lays it out once.
+    """
+    end_definitions = getattr(dataset, "_enddef", None)
+    if end_definitions is None:
+        return dataset
+
+    class OneDefinePhase(dataset):
+        def _enddef(self) -> None:
+            """Stay in define mode (called by netCDF4 after each definition)."""
+
+        def end_definitions(self) -> None:
+            """Leave define mode: the library lays the file out, once."""
+            end_definitions(self)
+
+    return OneDefinePhase
 
 
 def _define(nc, name: str, dims: tuple[str, ...], attrs: dict, values: np.ndarray,

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -61,6 +62,41 @@ def cli_sweep(vary: list[str], workdir: Path, name: str) -> tuple[float, float]:
         return wall, float(ds["wall_time_s"].sum())
 
 
+MAP_VARY = {"mu": "0.3:0.5:20", "Ls": "0.1:0.3:10"}
+MAP_FIXED = {"dx": 0.002}
+
+
+def _bare_members(flats: range) -> list[float]:
+    """Run time of each member, built and run by the public API and nothing else."""
+    from clawlike.api import simulation
+    from clawlike.studies.sweep.plan import make_plan
+
+    plan = make_plan(PROBLEM, MAP_VARY, MAP_FIXED, ())
+    return [float(simulation(PROBLEM, **plan.member_values(flat)).run().summary["wall_time_s"])
+            for flat in flats]
+
+
+def pool_floor(repeat: int) -> tuple[float, float]:
+    """The least any 2-process pool of these members costs: wall time and summed runs.
+
+    This process (kernels loaded) forks two workers, each given one task of half the
+    members, which it builds (``clawlike.simulation``) and runs: no member files, no
+    records, no chunks, no parent work but waiting. What remains above the members'
+    runs is what building a member in Python, forking and returning cost. The fastest
+    of ``repeat``.
+    """
+    import multiprocessing
+
+    _bare_members(range(1))
+    timings = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        with multiprocessing.get_context("fork").Pool(2) as pool:
+            runs = pool.map(_bare_members, [range(0, 200, 2), range(1, 200, 2)])
+        timings.append((time.perf_counter() - start, sum(map(sum, runs))))
+    return min(timings)
+
+
 def user_sweep(markdown: str | None, repeat: int) -> None:
     """The 200-member μ-L_s sweep from the command line against its ideal on 2 workers.
 
@@ -74,13 +110,18 @@ def user_sweep(markdown: str | None, repeat: int) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         for _ in range(repeat):
             ones.append(cli_sweep(["--vary", "mu=0.4"], Path(tmp), "one.nc"))
-            maps.append(cli_sweep(["--vary", "mu=0.3:0.5:20", "--vary", "Ls=0.1:0.3:10"],
+            maps.append(cli_sweep([arg for name, values in MAP_VARY.items()
+                                   for arg in ("--vary", f"{name}={values}")],
                                   Path(tmp), "map.nc"))
+    floor_wall, floor_members = pool_floor(repeat)
     startup = min(wall - member for wall, member in ones)
     wall, members = min(maps)
     ideal = members / 2 + startup
     ratio = (wall - startup) / (members / 2)
     every = ", ".join(f"{(w - startup) / (m / 2):.2f}" for w, m in maps)
+    median_startup = statistics.median(wall - member for wall, member in ones)
+    median_ratio = ((statistics.median(w for w, _ in maps) - median_startup)
+                    / (statistics.median(m for _, m in maps) / 2))
     lines = [
         "# 200-member μ-L_s sweep from the command line (`benchmarks/sweep_speedup.py --user`)",
         "",
@@ -93,8 +134,19 @@ def user_sweep(markdown: str | None, repeat: int) -> None:
         f"| start-up of the command (1-member sweep less its member) [s] | {startup:.3f} |",
         f"| ideal: members / 2 + start-up [s] | {ideal:.3f} |",
         f"| (wall − start-up) / (members / 2) | {ratio:.2f} (target ≤ 1.3) |",
+        f"| the same of the medians of the {repeat} runs (wall, start-up, members) | "
+        f"{median_ratio:.2f} |",
+        f"| floor: a bare 2-process pool, pool wall / (members / 2) | "
+        f"{floor_wall / (floor_members / 2):.2f} "
+        f"({floor_wall:.3f} s / {floor_members / 2:.3f} s) |",
         "",
         f"The ratio of every sweep run against the fastest start-up: {every}.",
+        "The start-up varies from run to run as much as the pool's overhead is: the fastest",
+        "sweep holds one start-up, not the fastest of several, so the fastest-of-N ratio",
+        "counts part of the start-up's spread as overhead; the ratio of the medians does",
+        "not. The floor is a pool forked from a process with the",
+        "kernels loaded, whose two workers each build and run half the members with",
+        "`clawlike.simulation(...).run()` in one task (no member files, no records).",
         f"Load average before: {load_before}; after: {load()}.",
     ]
     text = "\n".join(lines) + "\n"

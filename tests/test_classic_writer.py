@@ -8,6 +8,9 @@ two files must hold the same dimensions, variables and attributes.
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import netCDF4
 import numpy as np
 import pytest
@@ -97,6 +100,25 @@ def test_one_define_phase_gives_the_bytes_of_netcdf4s_own_define_calls(tmp_path,
     monkeypatch.setattr(classic, "_one_define_phase", lambda dataset: dataset)
     assert_same_as_xarray(ds, tmp_path, no_fill=no_fill)  # writes ours.nc the plain way
     assert (tmp_path / "one_phase.nc").read_bytes() == (tmp_path / "ours.nc").read_bytes()
+
+
+def test_an_uncaught_error_while_writing_shows_only_its_own_traceback(tmp_path):
+    """The Dataset subclass is released before the error leaves write_classic: one left to
+    the interpreter's shutdown prints "Exception ignored in ... __dealloc__" after it."""
+    script = (
+        "import numpy as np\n"
+        "from clawlike.io import classic\n"
+        "from clawlike.io.plain import PlainDataset\n"
+        "def fail(*args):\n"
+        "    raise OSError('disk full (simulated)')\n"
+        "classic._define = fail\n"
+        "classic.write_classic(PlainDataset({'v': (('n',), np.arange(3.0))}), "
+        f"{str(tmp_path / 'a.nc')!r})\n"
+    )
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert done.returncode == 1
+    assert done.stderr.rstrip().endswith("OSError: disk full (simulated)"), done.stderr
+    assert "Exception ignored" not in done.stderr
 
 
 def test_coordinates_attributes_as_xarray_writes_them(tmp_path):

@@ -35,7 +35,9 @@ dataset (``tests/test_classic_writer.py`` checks it against xarray's own writer)
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import traceback
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -149,21 +151,32 @@ def write_classic(ds, path: str | Path, *, no_fill: Iterable[str] = ()) -> None:
     for name in data:  # refused before the file is opened
         _checked_attributes(name, ds.variables[name].attrs)
     _checked_attributes("global", ds.attrs)
-    with _one_define_phase(netCDF4.Dataset)(path, "w", format=FILE_FORMAT) as nc:
+    attrs = dict(ds.attrs)
+    if global_coordinates:
+        attrs["coordinates"] = global_coordinates
+    nc = _one_define_phase(netCDF4.Dataset)(path, "w", format=FILE_FORMAT)
+    try:
         nc.set_fill_off()
         for dim, size in ds.sizes.items():
             nc.createDimension(dim, size)
         for name, values in data.items():
             _define(nc, name, ds.variables[name].dims, _variable_attributes(ds, name), values,
                     no_fill, coordinates.get(name))
-        attrs = dict(ds.attrs)
-        if global_coordinates:
-            attrs["coordinates"] = global_coordinates
         nc.setncatts(attrs)
         if hasattr(nc, "end_definitions"):
             nc.end_definitions()
         for name, values in data.items():
             nc[name][...] = values
+    except BaseException as exc:
+        # A subclass of Dataset still alive when the interpreter shuts down (held by the
+        # frames of an uncaught error's traceback) prints "Exception ignored in
+        # Dataset.__dealloc__" there: the inner frames let go of it, and so does this one.
+        traceback.clear_frames(exc.__traceback__)
+        raise
+    finally:
+        with contextlib.suppress(RuntimeError):  # already closed
+            nc.close()
+        del nc
 
 
 @functools.cache

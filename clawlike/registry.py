@@ -3,7 +3,11 @@
 Built-in entries register themselves with a decorator in a module of the
 packages ``clawlike.problems``, ``clawlike.riemann`` and ``clawlike.sources``:
 the registry imports every module of its package on first use, so a new
-built-in is one new module and nothing else (no list of names). Third-party
+built-in is one new module and nothing else (no list of names). Looking one
+name up (:meth:`Registry.get`) imports less: only the module whose source
+registers that name, found by reading the package's files (about 1 ms; the
+whole load took 55 ms of ``clawlike run dam-break``), unless a plugin or a
+class of the user's claims the name. Third-party
 packages add entries through the entry-point groups ``clawlike.problems``,
 ``clawlike.riemann`` and ``clawlike.sources``. An entry point's object is the
 registered class itself (``"name = package.module:Class"``); a plugin that fails
@@ -19,9 +23,11 @@ True
 from __future__ import annotations
 
 import pkgutil
+import re
 import warnings
 from collections.abc import Callable
 from importlib import import_module
+from pathlib import Path
 from typing import Any, TypeVar
 
 from clawlike.errors import ClawlikeInputError, suggest
@@ -29,6 +35,7 @@ from clawlike.errors import ClawlikeInputError, suggest
 __all__ = [
     "Registry",
     "builtin_modules",
+    "registering_modules",
     "problems",
     "riemann_solvers",
     "sources",
@@ -60,6 +67,7 @@ class Registry:
         self.package = package
         self._entries: dict[str, type] = {}
         self._loaded = False
+        self._plugin_names: frozenset[str] | None = None
 
     def register(self, name: str) -> Callable[[type[T]], type[T]]:
         """Class decorator registering ``cls`` under ``name`` (sets ``cls.name``).
@@ -130,7 +138,37 @@ class Registry:
     def reload(self) -> None:
         """Forget cached entry points and scan them again (built-ins stay)."""
         self._loaded = False
+        self._plugin_names = None
         self._load()
+
+    def _plugins(self) -> frozenset[str]:
+        """Names of this group's entry points (not loaded), scanned once."""
+        if self._plugin_names is None:
+            from importlib.metadata import entry_points
+
+            self._plugin_names = frozenset(ep.name for ep in entry_points(group=self.group))
+        return self._plugin_names
+
+    def _builtin(self, name: str) -> type | None:
+        """The built-in registered as ``name``, importing only the module that registers
+        it, before the registry is loaded; None leaves it to the whole load.
+
+        None when no module's source registers ``name`` literally, when a plugin's
+        entry point has that name or a class not of this package holds it (the load
+        warns about those conflicts), or when the module did not register it.
+        """
+        if self._loaded:
+            return None
+        cls = self._entries.get(name)
+        if cls is None:
+            module = registering_modules(self.package).get(name)
+            if module is None or name in self._plugins():
+                return None
+            import_module(module)
+            cls = self._entries.get(name)
+        if cls is None or not self._is_builtin(cls) or name in self._plugins():
+            return None
+        return cls
 
     def names(self) -> list[str]:
         """Sorted list of registered names."""
@@ -157,6 +195,9 @@ class Registry:
             from clawlike.problem_file import load_problem_file  # path/to/scene.py:Class
 
             return load_problem_file(key)
+        builtin = self._builtin(key)
+        if builtin is not None:
+            return builtin
         self._load()
         try:
             return self._entries[key]
@@ -185,6 +226,39 @@ def builtin_modules(package: str) -> list[str]:
     root = import_module(package)
     found = pkgutil.walk_packages(root.__path__, prefix=f"{package}.")
     return sorted(info.name for info in found)
+
+
+#: A literal registration in a module's source: ``@register_problem("dam-break")``.
+_REGISTRATION = re.compile(r"""@register_\w+\(\s*(["'])([^"'\\]+)\1\s*\)""")
+
+
+def registering_modules(package: str) -> dict[str, str]:
+    """Name -> module, for each name registered literally in exactly one module of
+    ``package`` (its subpackages too), read from the source files without importing
+    them. Names registered in two modules are left out (the whole load decides).
+
+    Examples
+    --------
+    >>> registering_modules("clawlike.problems")["dam-break"]
+    'clawlike.problems.shallow_water'
+    """
+    if package not in _REGISTERING:
+        found: dict[str, set[str]] = {}
+        for directory in import_module(package).__path__:
+            root = Path(directory)
+            for path in sorted(root.rglob("*.py")):
+                parts = path.relative_to(root).with_suffix("").parts
+                module = ".".join((package, *parts[:-1], *(() if parts[-1] == "__init__"
+                                                             else parts[-1:])))
+                with open(path, encoding="utf-8") as fh:
+                    for match in _REGISTRATION.finditer(fh.read()):
+                        found.setdefault(match.group(2), set()).add(module)
+        _REGISTERING[package] = {name: next(iter(modules))
+                                 for name, modules in found.items() if len(modules) == 1}
+    return _REGISTERING[package]
+
+
+_REGISTERING: dict[str, dict[str, str]] = {}
 
 
 problems = Registry("problem", "clawlike.problems", "clawlike.problems")

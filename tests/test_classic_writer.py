@@ -102,23 +102,96 @@ def test_one_define_phase_gives_the_bytes_of_netcdf4s_own_define_calls(tmp_path,
     assert (tmp_path / "one_phase.nc").read_bytes() == (tmp_path / "ours.nc").read_bytes()
 
 
-def test_an_uncaught_error_while_writing_shows_only_its_own_traceback(tmp_path):
-    """The Dataset subclass is released before the error leaves write_classic: one left to
-    the interpreter's shutdown prints "Exception ignored in ... __dealloc__" after it."""
+def written_in_a_fresh_interpreter(tmp_path, failing: bool) -> subprocess.CompletedProcess:
+    """``write_classic`` of a small dataset as a script's last act, the garbage collector
+    off (no collection comes before the interpreter shuts down); ``failing``: the first
+    definition raises, uncaught."""
     script = (
+        "import gc\n"
         "import numpy as np\n"
         "from clawlike.io import classic\n"
         "from clawlike.io.plain import PlainDataset\n"
+        "gc.disable()\n"
         "def fail(*args):\n"
         "    raise OSError('disk full (simulated)')\n"
-        "classic._define = fail\n"
+        f"if {failing}:\n"
+        "    classic._define = fail\n"
         "classic.write_classic(PlainDataset({'v': (('n',), np.arange(3.0))}), "
         f"{str(tmp_path / 'a.nc')!r})\n"
     )
-    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    return subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+
+
+def test_the_dataset_is_released_when_write_classic_returns(tmp_path):
+    """The Dataset subclass is freed before write_classic returns: one left to the
+    interpreter's shutdown prints "Exception ignored in ... __dealloc__" there."""
+    done = written_in_a_fresh_interpreter(tmp_path, failing=False)
+    assert done.returncode == 0 and done.stderr == "", done.stderr
+
+
+def test_an_uncaught_error_while_writing_shows_only_its_own_traceback(tmp_path):
+    done = written_in_a_fresh_interpreter(tmp_path, failing=True)
     assert done.returncode == 1
     assert done.stderr.rstrip().endswith("OSError: disk full (simulated)"), done.stderr
     assert "Exception ignored" not in done.stderr
+
+
+@pytest.mark.parametrize("values, limit", [(10, 100), (20000, 100_000)],
+                         ids=["flushed-at-close", "written-beyond-the-buffer"])
+def test_a_failed_write_is_raised_and_the_sweep_file_not_renamed(tmp_path, values, limit):
+    """A file-size limit below the file's size (a full disk, as far as the writes can
+    tell). A small file's bytes reach the disk only when netCDF4 closes it, a large one's
+    while its data are written: neither ``write_classic`` nor ``write_dataset`` may
+    return as if the file were whole."""
+    out = tmp_path / "sweep.nc"
+    script = (
+        "import resource, signal\n"
+        "from pathlib import Path\n"
+        "import numpy as np\n"
+        "from clawlike.io.plain import PlainDataset\n"
+        "from clawlike.studies.sweep.dataset import write_dataset\n"
+        f"n = np.arange({values}.0)\n"
+        "ds = PlainDataset({'v': (('n',), n), 'n': (('n',), n)}, coords=['n'])\n"
+        "signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a write beyond the limit fails instead\n"
+        f"resource.setrlimit(resource.RLIMIT_FSIZE, ({limit}, resource.RLIM_INFINITY))\n"
+        "try:\n"
+        f"    write_dataset(ds, Path({str(out)!r}))\n"
+        "except (RuntimeError, OSError) as exc:\n"
+        "    print('raised', type(exc).__name__)\n"
+        "else:\n"
+        "    print('returned')\n"
+    )
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith("raised"), done.stdout
+    assert not out.exists()
+
+
+def test_netcdf4_defers_its_enddef_to_the_subclass(tmp_path, monkeypatch):
+    """The mechanism itself: netCDF4 calls ``_enddef`` through the instance (so the
+    subclass's no-op is what runs after each definition), the file stays in define mode
+    (data cannot be written) until ``end_definitions()``, and then it can."""
+    one_phase = classic._one_define_phase(netCDF4.Dataset)
+    calls = []
+    monkeypatch.setattr(one_phase, "_enddef", lambda self: calls.append("enddef"))
+    nc = one_phase(tmp_path / "a.nc", "w", format="NETCDF3_64BIT_OFFSET")
+    nc.createDimension("n", 3)
+    variable = nc.createVariable("v", "f8", ("n",))
+    variable.setncatts({"units": "m"})
+    assert calls  # netCDF4 asked to leave define mode, and the override answered
+    try:
+        variable[...] = [1.0, 2.0, 3.0]
+    except RuntimeError as exc:
+        refused = str(exc)
+    else:
+        refused = ""
+    nc.end_definitions()
+    variable[...] = [1.0, 2.0, 3.0]
+    nc.close()
+    classic._release(nc)
+    assert "define mode" in refused, refused
+    with netCDF4.Dataset(tmp_path / "a.nc") as nc:
+        assert nc["v"][...].tolist() == [1.0, 2.0, 3.0]
 
 
 def test_coordinates_attributes_as_xarray_writes_them(tmp_path):

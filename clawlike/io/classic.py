@@ -167,28 +167,51 @@ def write_classic(ds, path: str | Path, *, no_fill: Iterable[str] = ()) -> None:
             nc.end_definitions()
         for name, values in data.items():
             nc[name][...] = values
+        nc.close()  # the last flush: its failure (a full disk) is raised like any other
     except BaseException as exc:
-        # A subclass of Dataset still alive when the interpreter shuts down (held by the
-        # frames of an uncaught error's traceback) prints "Exception ignored in
-        # Dataset.__dealloc__" there: the inner frames let go of it, and so does this one.
-        traceback.clear_frames(exc.__traceback__)
-        raise
-    finally:
-        with contextlib.suppress(RuntimeError):  # already closed
+        with contextlib.suppress(Exception):  # the error already raised is the one to report
             nc.close()
+        # A subclass of Dataset still alive when the interpreter shuts down prints
+        # "Exception ignored in Dataset.__dealloc__" there (netCDF4's __dealloc__ looks
+        # an attribute up on a type being torn down). The inner frames of an uncaught
+        # error's traceback (this module's helpers and netCDF4's) let go of it, at the
+        # price of their local variables in a post-mortem debugger, and so does this one.
+        _release(nc)
+        traceback.clear_frames(exc.__traceback__)
         del nc
+        raise
+    _release(nc)
+
+
+def _release(nc) -> None:
+    """Break a closed Dataset's reference cycles (its variables and dimensions point
+    back at it): it is freed when its last name goes, not by a later collection of
+    the garbage collector, which may not come before the interpreter shuts down."""
+    nc.variables.clear()
+    nc.dimensions.clear()
 
 
 @functools.cache
 def _one_define_phase(dataset: type) -> type:
-    """A subclass of netCDF4's ``Dataset`` that stays in define mode until its
-    ``end_definitions()`` (classic formats), or ``dataset`` itself where netCDF4
-    has no ``_enddef`` to override (a version that works otherwise).
+    """A ``Dataset`` class that stays in define mode until ``end_definitions()``.
 
     netCDF4-python calls ``_enddef()`` after defining each variable and attribute
     of a classic file, and ``_redef()`` before the next (an error while already in
     define mode, which it ignores). Each ``nc_enddef`` lays the file out anew and
     moves what precedes; deferring it to ``end_definitions()`` lays it out once.
+    An error of a definition the library checks at ``nc_enddef`` is raised there.
+
+    Parameters
+    ----------
+    dataset : type
+        ``netCDF4.Dataset``.
+
+    Returns
+    -------
+    type
+        Its subclass with a no-op ``_enddef`` and ``end_definitions()``, or
+        ``dataset`` itself where it has no ``_enddef`` to override (a netCDF4 that
+        works otherwise: the file is the same, laid out at every definition).
     """
     end_definitions = getattr(dataset, "_enddef", None)
     if end_definitions is None:

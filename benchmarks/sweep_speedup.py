@@ -14,7 +14,10 @@ as a user runs it, ``clawlike sweep sedimenting-collapse --vary mu=0.3:0.5:20 --
 Ls=0.1:0.3:10 --set dx=0.002 --workers 2 -o FILE``, against (sum of the members' own run
 times)/2 plus one start-up of the command (the same command with a single member, less
 that member's run time), the fastest of ``--repeat`` runs of each command. Target: ≤ 1.3x
-that, plus the start-up.
+that, plus the start-up. Beside it: the same ratio of the medians of the runs (the
+start-up's spread counts as overhead in the fastest-of-N one), and the floor of any
+2-process pool of these members, a fork pool whose two workers each build and run half of
+them with ``clawlike.simulation(...).run()`` in one task.
 """
 
 from __future__ import annotations
@@ -33,6 +36,9 @@ from clawlike.studies.sweep import equal_members, sweep
 
 PROBLEM = "sedimenting-collapse"
 VARY = {"a": [3, 4, 5, 7, 10, 14, 20]}
+#: The issue-#11 sweep of ``--user``.
+MAP_VARY = {"mu": "0.3:0.5:20", "Ls": "0.1:0.3:10"}
+MAP_FIXED = {"dx": 0.002}
 
 
 def load() -> str:
@@ -54,16 +60,13 @@ def cli_sweep(vary: list[str], workdir: Path, name: str) -> tuple[float, float]:
 
     out = workdir / name
     cmd = [str(Path(sys.executable).parent / "clawlike"), "sweep", PROBLEM, *vary,
-           "--set", "dx=0.002", "--workers", "2", "-o", str(out), "--quiet", "--overwrite"]
+           *[arg for key, value in MAP_FIXED.items() for arg in ("--set", f"{key}={value}")],
+           "--workers", "2", "-o", str(out), "--quiet", "--overwrite"]
     start = time.perf_counter()
     subprocess.run(cmd, check=True, capture_output=True)
     wall = time.perf_counter() - start
     with xr.open_dataset(out) as ds:
         return wall, float(ds["wall_time_s"].sum())
-
-
-MAP_VARY = {"mu": "0.3:0.5:20", "Ls": "0.1:0.3:10"}
-MAP_FIXED = {"dx": 0.002}
 
 
 def _bare_members(flats: range) -> list[float]:
@@ -87,12 +90,15 @@ def pool_floor(repeat: int) -> tuple[float, float]:
     """
     import multiprocessing
 
+    from clawlike.studies.sweep.plan import make_plan
+
+    size = make_plan(PROBLEM, MAP_VARY, MAP_FIXED, ()).size
     _bare_members(range(1))
     timings = []
     for _ in range(repeat):
         start = time.perf_counter()
         with multiprocessing.get_context("fork").Pool(2) as pool:
-            runs = pool.map(_bare_members, [range(0, 200, 2), range(1, 200, 2)])
+            runs = pool.map(_bare_members, [range(0, size, 2), range(1, size, 2)])
         timings.append((time.perf_counter() - start, sum(map(sum, runs))))
     return min(timings)
 
@@ -134,7 +140,7 @@ def user_sweep(markdown: str | None, repeat: int) -> None:
         f"| start-up of the command (1-member sweep less its member) [s] | {startup:.3f} |",
         f"| ideal: members / 2 + start-up [s] | {ideal:.3f} |",
         f"| (wall − start-up) / (members / 2) | {ratio:.2f} (target ≤ 1.3) |",
-        f"| the same of the medians of the {repeat} runs (wall, start-up, members) | "
+        f"| (median wall − median start-up) / (median members / 2), {repeat} runs each | "
         f"{median_ratio:.2f} |",
         f"| floor: a bare 2-process pool, pool wall / (members / 2) | "
         f"{floor_wall / (floor_members / 2):.2f} "

@@ -4,10 +4,10 @@ Built-in entries register themselves with a decorator in a module of the
 packages ``clawlike.problems``, ``clawlike.riemann`` and ``clawlike.sources``:
 the registry imports every module of its package on first use, so a new
 built-in is one new module and nothing else (no list of names). Looking one
-name up (:meth:`Registry.get`) imports less: only the module whose source
-registers that name, found by reading the package's files (about 1 ms; the
-whole load took 55 ms of ``clawlike run dam-break``), unless a plugin or a
-class of the user's claims the name. Third-party
+name up (:meth:`Registry.get`) imports less when no plugin of its group is
+installed: only the module whose source registers that name, found by reading
+the package's files (about 1 ms; the whole load took 55 ms of ``clawlike run
+dam-break``), unless a class of the user's holds the name. Third-party
 packages add entries through the entry-point groups ``clawlike.problems``,
 ``clawlike.riemann`` and ``clawlike.sources``. An entry point's object is the
 registered class itself (``"name = package.module:Class"``); a plugin that fails
@@ -153,22 +153,22 @@ class Registry:
         """The built-in registered as ``name``, importing only the module that registers
         it, before the registry is loaded; None leaves it to the whole load.
 
-        None when no module's source registers ``name`` literally, when a plugin's
-        entry point has that name or a class not of this package holds it (the load
-        warns about those conflicts), or when the module did not register it.
+        None when the group has any plugin (a plugin's module may register any name
+        when it is imported, and one that fails to import is reported by the load),
+        when no module's source registers ``name`` literally, when a class not of this
+        package holds the name (the load warns about that conflict), or when the module
+        did not register it.
         """
-        if self._loaded:
+        if self._loaded or self._plugins():
             return None
         cls = self._entries.get(name)
         if cls is None:
             module = registering_modules(self.package).get(name)
-            if module is None or name in self._plugins():
+            if module is None:
                 return None
             import_module(module)
             cls = self._entries.get(name)
-        if cls is None or not self._is_builtin(cls) or name in self._plugins():
-            return None
-        return cls
+        return cls if cls is not None and self._is_builtin(cls) else None
 
     def names(self) -> list[str]:
         """Sorted list of registered names."""
@@ -228,14 +228,27 @@ def builtin_modules(package: str) -> list[str]:
     return sorted(info.name for info in found)
 
 
-#: A literal registration in a module's source: ``@register_problem("dam-break")``.
-_REGISTRATION = re.compile(r"""@register_\w+\(\s*(["'])([^"'\\]+)\1\s*\)""")
+#: A literal registration in a module's source, as a decorator or a call:
+#: ``@register_problem("dam-break")``, ``register_problem("dam-break")(DamBreak)``.
+_REGISTRATION = re.compile(r"""register_\w+\(\s*(["'])([^"'\\]+)\1\s*\)""")
 
 
 def registering_modules(package: str) -> dict[str, str]:
-    """Name -> module, for each name registered literally in exactly one module of
-    ``package`` (its subpackages too), read from the source files without importing
-    them. Names registered in two modules are left out (the whole load decides).
+    """Which module registers each name, read from the package's source files.
+
+    Parameters
+    ----------
+    package : str
+        A registry's package (``"clawlike.problems"``); its subpackages' modules
+        are read too. The modules are not imported (the package itself is).
+
+    Returns
+    -------
+    dict
+        Name -> module, for each name registered with a literal string in exactly
+        one module (a decorator or a call). A name found in two modules is left
+        out: the whole load decides, with its warning. The built-ins all register
+        this way (``tests/test_registry_lookup.py``).
 
     Examples
     --------

@@ -129,6 +129,11 @@ def test_unknown_name_lists_known_and_suggests():
         riemann_solvers.get("hlll")
 
 
+def test_membership_is_by_registered_name():
+    assert "dam-break" in problems and "hlle" in riemann_solvers and "rain" not in sources
+    assert "raining-column" in sources and "no-such" not in problems
+
+
 def test_lookup_by_class_returns_the_class():
     cls = problems.get("dam-break")
     assert problems.get(cls) is cls

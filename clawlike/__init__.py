@@ -36,8 +36,9 @@ set_dataset_converter("clawlike.io.dataset:result_to_dataset")
 
 
 def __getattr__(name: str):
-    """``open_run`` and ``result_to_dataset`` load clawlike.io (xarray, netCDF4) on first use."""
-    if name in ("open_run", "result_to_dataset"):
+    """``open_run``, ``open_sweep`` and ``result_to_dataset`` load clawlike.io (xarray,
+    netCDF4) on first use."""
+    if name in ("open_run", "open_sweep", "result_to_dataset"):
         from clawlike import io
 
         return getattr(io, name)
@@ -65,6 +66,6 @@ __all__ = [
     "ClawlikeInputError", "ClawpackRiemannAdapter", "Grid", "Monitor", "NonFiniteStateError",
     "Problem", "RiemannSolver", "RunFailedError", "RunResult", "RunSettings", "Simulation",
     "SourceContext", "SourceTerm", "StepLimitError", "configure", "load_config", "open_run",
-    "parameter", "register_problem", "register_riemann", "register_source",
+    "open_sweep", "parameter", "register_problem", "register_riemann", "register_source",
     "result_to_dataset", "run", "simulation", "sweep", "NUMERICS_VERSION", "__version__",
 ]

@@ -20,8 +20,8 @@ from hypothesis import strategies as st
 
 from clawlike.io import classic
 from clawlike.io.classic import write_classic
-from clawlike.studies.sweep import sweep
 from clawlike.studies.sweep.dataset import write_dataset
+from clawlike.studies.sweep.driver import run_sweep
 
 
 def reference_write(ds: xr.Dataset, path, no_fill=()) -> None:
@@ -252,11 +252,12 @@ def test_what_a_classic_file_cannot_hold_is_refused_before_writing(tmp_path, val
 
 
 def test_sweep_files_are_xarrays_files(tmp_path):
-    """Sweeps with a string coordinate, a failed member and per-member grids."""
-    shared = sweep("dam-break", {"h_left": [2.0, 3.0], "solver": ["hlle", "no-such"]},
-                   {"nx": 20, "t_final": 0.1}, workers=1)
+    """Sweeps with a string coordinate, a failed member and per-member grids, as the sweep
+    assembles them for its file (``sweep()`` returns the failed members' counts decoded)."""
+    shared = run_sweep("dam-break", {"h_left": [2.0, 3.0], "solver": ["hlle", "no-such"]},
+                       {"nx": 20, "t_final": 0.1}, workers=1).to_xarray()
     assert int(shared.attrs["members_failed"]) == 2
-    padded = sweep("dam-break", {"nx": [10, 14]}, {"t_final": 0.1}, workers=1)
+    padded = run_sweep("dam-break", {"nx": [10, 14]}, {"t_final": 0.1}, workers=1).to_xarray()
     assert "x_member" in padded
     for ds in (shared, padded):
         no_fill = (*ds.coords, "x_bnds")

@@ -353,3 +353,74 @@ def test_a_first_member_that_raises_any_error_is_recorded_and_the_others_run(mon
     ds = sweep("dam-break", {"h_left": [2.0, 3.0]}, {"nx": 20, "t_final": 0.1}, workers=1)
     errors = list(ds["error"].values)
     assert errors[0].startswith("ValueError: a problem's own bug") and errors[1] == ""
+
+
+def test_a_failed_members_counts_are_nan_as_in_the_file(tmp_path):
+    # a failed member has no step count: the returned dataset gives what xarray decodes
+    # from the file (floats, NaN there), so that a mean over the members is not skewed by -1
+    out = tmp_path / "sweep.nc"
+    ds = sweep("dam-break", {"h_left": [-1.0, 3.0]}, {"nx": 20, "t_final": 0.1}, workers=1,
+               output=out)
+    assert np.isnan(ds["steps"].values[0]) and ds["steps"].values[1] > 0
+    assert float(ds["steps"].mean()) == ds["steps"].values[1]
+    names = [n for n in ds.data_vars
+             if n not in ("wall_time_s", "compile_time_s", "ns_per_cell_step")]
+    with xr.open_dataset(out) as stored:
+        xr.testing.assert_identical(ds[names], stored[names].load())
+    whole = sweep("dam-break", {"h_left": [2.0, 3.0]}, {"nx": 20, "t_final": 0.1}, workers=1)
+    assert whole["steps"].dtype.kind == "i"
+
+
+@pytest.mark.parametrize("fixed, status, first", [
+    (["--set", "solver=roee"], 2, "ClawlikeInputError: unknown Riemann solver 'roee'"),
+    (["--set", "max_steps=1"], 3, "StepLimitError: max_steps=1"),
+])
+def test_a_sweep_whose_every_member_failed_writes_nothing_and_fails(tmp_path, capsys, fixed,
+                                                                     status, first):
+    """Every member failed: no file, and the status of a mistake in the command (2) when
+    every error is one, else of a failed run (3); some members failing is a result (0)."""
+    out = tmp_path / "sweep.nc"
+    argv = ["sweep", "dam-break", "--vary", "h_left=2,3", "--set", "nx=20", "--workers", "1",
+            "-o", str(out), *fixed]
+    assert main(argv) == status
+    err = capsys.readouterr().err
+    assert f"(first: {first}" in err and f"every member failed; nothing is written to {out}" in err
+    assert not out.exists() and not members_path(out).exists()
+    assert main(["sweep", "dam-break", "--vary", "h_left=1,3", "--set", "nx=20",
+                 "--workers", "1", "-o", str(out), "--quiet"]) == 0
+    assert out.exists()
+
+
+def test_a_figure_the_sweep_cannot_have_is_refused_before_any_run(tmp_path, capsys):
+    out, figure = tmp_path / "sweep.nc", tmp_path / "sweep.png"
+    for vary in (["--vary", "solver=roe,hlle"],
+                 ["--vary", "h_left=2,3", "--vary", "h_right=0.5,1", "--vary", "nx=20,30"]):
+        assert main(["sweep", "dam-break", *vary, "--set", "t_final=0.1", "--workers", "1",
+                     "-o", str(out), "--figure", str(figure)]) == 2
+        assert "one or two numeric parameters" in capsys.readouterr().err
+        assert not out.exists() and not members_path(out).exists()
+
+
+def test_the_table_shows_the_results_that_vary_fresh_and_resumed(tmp_path, capsys):
+    # dam-break reports no headline value: the table shows its summary values that vary over
+    # the members (steps among them), not the machine's timings, and the same when resumed
+    out = tmp_path / "sweep.nc"
+    argv = ["sweep", "dam-break", "--vary", "h_left=1.5,3", "--set", "nx=40", "--workers", "1",
+            "-o", str(out)]
+    assert main(argv) == 0
+    fresh = capsys.readouterr().out.splitlines()
+    assert main([*argv, "--resume"]) == 0
+    resumed = capsys.readouterr().out.splitlines()
+    head = fresh[1].split()
+    assert "steps" in head and "wall_time_s" not in head and "compile_time_s" not in head
+    assert resumed[1:] == fresh[1:]
+
+
+def test_open_run_of_a_sweep_file_names_the_function_that_opens_it(tmp_path):
+    out = tmp_path / "sweep.nc"
+    sweep("dam-break", {"h_left": [2.0, 3.0]}, {"nx": 20, "t_final": 0.1}, workers=1,
+          output=out)
+    with pytest.raises(ClawlikeInputError, match=r"open it with clawlike\.open_sweep"):
+        clawlike.open_run(out)
+    with clawlike.open_sweep(out) as ds:
+        assert ds.sizes["h_left"] == 2 and list(ds["error"].values) == ["", ""]

@@ -49,8 +49,8 @@ def open_checked(path: str | Path) -> Iterator[Any]:
         ):
             if "sweep_configuration" in nc.ncattrs():
                 raise ClawlikeInputError(
-                    f"{path} is a clawlike sweep, not a run: open it with open_sweep (or "
-                    "xarray.open_dataset)"
+                    f"{path} is a clawlike sweep, not a run: open it with clawlike.open_sweep "
+                    "(or xarray.open_dataset)"
                 )
             raise ClawlikeInputError(f"{path} is a netCDF file but was not written by clawlike")
         nc.set_auto_mask(False)

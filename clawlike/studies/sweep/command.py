@@ -13,14 +13,24 @@ from typing import Any
 import numpy as np
 
 from clawlike.api import load_config
-from clawlike.errors import ClawlikeInputError
+from clawlike.errors import ClawlikeInputError, RunFailedError
 from clawlike.io.plain import PlainDataset
 from clawlike.io.signals import RunInterrupted, SignalGuard
 from clawlike.parsing import PROBLEM_HELP, SET_HELP, parse_set, positive_int
 from clawlike.studies.sweep.driver import run_sweep
-from clawlike.studies.sweep.members import LOST_PREFIX, members_path, now
-from clawlike.studies.sweep.plan import parse_vary_options
-from clawlike.studies.sweep.plots import HEADLINE, plot_sweep
+from clawlike.studies.sweep.members import (
+    LOST_PREFIX,
+    every_member_failed,
+    members_path,
+    now,
+)
+from clawlike.studies.sweep.plan import make_plan, parse_vary_options
+from clawlike.studies.sweep.plots import (
+    check_figure_sweep,
+    member_values,
+    plot_sweep,
+    result_names,
+)
 
 __all__ = ["add_parser", "cmd_sweep", "run_options", "sweep_values"]
 
@@ -42,11 +52,9 @@ def _scalar(values: np.ndarray, index: tuple[int, ...]) -> Any:
 
 def _table(ds) -> str:
     dims, members = _members(ds)
-    heads = [n for n in HEADLINE if n in ds] or [
-        n for n in ds.data_vars if ds[n].dims == tuple(dims) and ds[n].dtype.kind == "f"
-    ][:4]
+    heads = result_names(ds)
     coordinates = [ds[d].values for d in dims]
-    columns = [ds[h].values for h in heads]
+    columns = [member_values(ds, h) for h in heads]
     errors = ds["error"].values
     rows = [[*dims, *heads, "error"]]
     for index in members:
@@ -106,6 +114,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     if args.figure:  # checked before the members run, not after them
         from clawlike.plotting import check_figure_path
 
+        plan = make_plan(args.problem, vary, sweep_values(args))  # the values as converted
+        check_figure_sweep(dict(zip(plan.names, plan.values, strict=True)))
         check_figure_path(args.figure, overwrite=args.overwrite)
     history = f"{now()}: clawlike " + " ".join(shlex.quote(a) for a in args.argv)
     try:
@@ -131,12 +141,19 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         )
         print(_table(ds))
     failed = int(ds.attrs["members_failed"])
+    errors = [str(e) for e in ds["error"].values.ravel()]
     if failed:
-        first = next(e for e in ds["error"].values.ravel() if e)
+        first = next(e for e in errors if e)
         print(
             f"clawlike: {failed} of {ds.attrs['members']} members failed (first: {first})",
             file=sys.stderr,
         )
+    if every_member_failed(errors):  # a mistake in the command (status 2), else status 3
+        message = "every member failed" + (f"; nothing is written to {args.output}"
+                                            if args.output else "")
+        if all(e.startswith(f"{ClawlikeInputError.__name__}:") for e in errors):
+            raise ClawlikeInputError(message)
+        raise RunFailedError(message)
     lost = sum(1 for e in ds["error"].values.ravel() if str(e).startswith(LOST_PREFIX))
     if lost and args.output:
         print(f"clawlike: {lost} members were lost with their worker; "

@@ -21,6 +21,7 @@ from clawlike.studies.sweep.executors import dask, executor
 from clawlike.studies.sweep.members import (
     NO_FIELDS,
     PROFILES,
+    every_member_failed,
     member_file,
     member_json,
     members_path,
@@ -88,7 +89,10 @@ def sweep(
     -------
     xarray.Dataset
         Dimensions: the varied keys (and ``x`` for the profiles). Attributes
-        ``members_computed`` and ``members_reused`` count this call's work.
+        ``members_computed`` and ``members_reused`` count this call's work. As
+        ``xarray.open_dataset`` gives the file: integer counts (``steps`` ...) are
+        integers, or floats with NaN for the failed members where a member failed.
+        ``output`` is not written when every member failed.
 
     Examples
     --------
@@ -100,7 +104,21 @@ def sweep(
                        output=output, resume=resume, overwrite=overwrite,
                        keep_members=keep_members, progress=progress, history=history,
                        fields=fields)
-    return result.to_xarray() if isinstance(result, PlainDataset) else result
+    return _masked(result.to_xarray()) if isinstance(result, PlainDataset) else result
+
+
+def _masked(ds):
+    """``ds`` with each integer variable that holds its ``_FillValue`` (a failed member's
+    count) as floats, NaN there, the fill moved to its encoding: as xarray decodes the file."""
+    for name in list(ds.data_vars):
+        variable = ds[name]
+        fill = variable.attrs.get("_FillValue")
+        if variable.dtype.kind in "iu" and fill is not None:
+            masked = variable.where(variable != fill)
+            masked.attrs = {k: v for k, v in variable.attrs.items() if k != "_FillValue"}
+            masked.encoding = {**variable.encoding, "_FillValue": fill, "dtype": variable.dtype}
+            ds[name] = masked
+    return ds
 
 
 def run_sweep(
@@ -159,6 +177,9 @@ def run_sweep(
     ds = assemble_plain(plan, records, history or _python_history(problem, vary, values))
     ds.attrs.update(members_computed=np.int32(computed), members_reused=np.int32(len(done)))
     if output is not None:
+        if every_member_failed(record["error"] for record in records.values()):
+            shutil.rmtree(directory, ignore_errors=True)  # nothing computed: no file
+            return ds
         write_dataset(ds, output)
         lost = any(record.get("lost") for record in records.values())
         if not keep_members and not lost:  # members lost with a worker: --resume reruns them

@@ -9,7 +9,7 @@ import math
 import os
 import shutil
 import socket
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -21,8 +21,8 @@ from clawlike.io.metadata import aux_variable_names, frame_fields
 from clawlike.studies.sweep.plan import SweepPlan
 
 __all__ = ["LOST_PREFIX", "NO_FIELDS", "PROFILES", "canonical", "configuration_mismatch",
-           "lost_record", "member_file", "member_json", "members_path", "now", "prepare_output",
-           "run_member", "write_atomic"]
+           "every_member_failed", "lost_record", "member_file", "member_json", "members_path",
+           "now", "prepare_output", "run_member", "write_atomic"]
 
 
 MEMBERS_SUFFIX = ".members"
@@ -113,6 +113,14 @@ def lost_record(values: Mapping[str, Any], exc: BaseException) -> dict[str, Any]
         "profiles": {},
         "lost": True,
     }
+
+
+def every_member_failed(errors: Iterable[str]) -> bool:
+    """Whether every member's ``error`` is set and none is a lost worker's: the sweep
+    computed nothing (a lost member is run again by ``--resume``, so it is not final)."""
+    errors = [str(error) for error in errors]
+    return bool(errors) and all(error and not error.startswith(LOST_PREFIX)
+                                for error in errors)
 
 
 def members_path(output: str | Path) -> Path:

@@ -16,7 +16,8 @@ from clawlike.errors import ClawlikeInputError
 from clawlike.studies.labels import axis_label, symbol
 from clawlike.studies.sweep.dataset import MACHINE_DEPENDENT
 
-__all__ = ["HEADLINE", "map_figure", "plot_map", "plot_sweep"]
+__all__ = ["HEADLINE", "check_figure_sweep", "map_figure", "member_values", "plot_map",
+           "plot_sweep", "result_names"]
 
 
 HEADLINE = ("runout_m", "front_stop_time_s", "static_time_s", "back_height_m")
@@ -40,11 +41,13 @@ def _member_masks(ds, x: str, y: str, variable: str) -> dict[str, np.ndarray]:
             "outflow": _reached_outflow(ds, x, y, variable) & ~failed}
 
 
-def _draw_members(ax, mx, my, masks) -> None:
-    """A marker per member (unclipped, so those on the edges show whole)."""
+def _draw_members(ax, mx, my, masks, static_known: bool = True) -> None:
+    """A marker per member (unclipped, so those on the edges show whole); ``static_known``:
+    the members report when they came to rest (``static_time_s``)."""
     ok = ~masks["moving"] & ~masks["failed"]
     style = {"clip_on": False, "zorder": 5}
-    ax.plot(mx[ok], my[ok], "k.", ms=4, label="member, static by t_final", **style)
+    ax.plot(mx[ok], my[ok], "k.", ms=4,
+            label="member, static by t_final" if static_known else "member", **style)
     if masks["moving"].any():
         ax.plot(mx[masks["moving"]], my[masks["moving"]], "kx", ms=6,
                 label="member still moving at t_final", **style)
@@ -88,7 +91,7 @@ def map_figure(ds, x: str = "mu", y: str = "Ls", variable: str = "runout_m",
     masks = _member_masks(ds, x, y, variable)
     for ax, (values, label, mark) in zip(axes[0], panels, strict=True):
         _contour_panel(fig, ax, mx, my, values, label, mark, symbol(variable))
-        _draw_members(ax, mx, my, masks)
+        _draw_members(ax, mx, my, masks, static_known="static_time_s" in ds)
         ax.set_xlabel(axis_label(ds, x))
         ax.set_ylabel(axis_label(ds, y))
         ax.set_title(label, fontsize=10)
@@ -126,26 +129,6 @@ def plot_map(ds, x: str = "mu", y: str = "Ls", path: str | Path | None = None,
     return _save(fig, path)
 
 
-def _mark_members(ax, mx, my, moving, failed, outflow) -> None:
-    """Dots for the members static by t_final; x, triangle, square for the others."""
-    ok = ~moving & ~failed
-    ax.plot(mx[ok], my[ok], "k.", ms=4, label="static by t_final")
-    if moving.any():
-        ax.plot(
-            mx[moving & ~failed],
-            my[moving & ~failed],
-            "kx",
-            ms=6,
-            label="still moving at t_final",
-        )
-    if outflow.any():
-        ax.plot(
-            mx[outflow], my[outflow], "w^", mec="k", ms=6, label="front reached the channel end"
-        )
-    if failed.any():
-        ax.plot(mx[failed], my[failed], "rs", ms=6, label="failed")
-
-
 def _reached_outflow(ds, x: str, y: str, variable: str) -> np.ndarray:
     """Members whose front reached the channel end (run-out cut short by the outflow)."""
     shape = ds["error"].transpose(y, x).shape
@@ -164,18 +147,48 @@ def _save(fig, path):
     return fig if path is None else save_figure(fig, path)
 
 
+def member_values(ds, name: str) -> np.ndarray:
+    """Variable ``name`` as floats, NaN for the members without a value (an integer
+    count's ``_FillValue``, as a failed member has)."""
+    values = np.asarray(ds[name].values, dtype=float)
+    fill = ds[name].attrs.get("_FillValue")
+    return np.where(values == fill, np.nan, values) if fill is not None else values
+
+
+def result_names(ds, limit: int = 4) -> list[str]:
+    """The results a sweep's table and figures show: the headline values of the problem
+    (:data:`HEADLINE`, the collapse's run-out and times) where it reports them, else up to
+    ``limit`` numeric summary values that are not machine dependent
+    (:data:`~clawlike.studies.sweep.dataset.MACHINE_DEPENDENT`), those that vary over the
+    members first, each group in the file's order.
+
+    ``ds`` is a :class:`~clawlike.io.plain.PlainDataset` or an ``xarray.Dataset``.
+    """
+    headline = [n for n in HEADLINE if n in ds]
+    if headline:
+        return headline
+    dims = tuple(ds["error"].dims)
+    candidates = [n for n in ds.data_vars if ds[n].dims == dims
+                  and ds[n].dtype.kind in "if" and n not in MACHINE_DEPENDENT]
+
+    def varies(name: str) -> bool:
+        values = member_values(ds, name)
+        values = values[np.isfinite(values)]
+        return values.size > 1 and values.min() < values.max()
+
+    return sorted(candidates, key=lambda name: not varies(name))[:limit]
+
+
 def curves_figure(ds):
-    """Curves of the headline results against the one varied parameter (a Figure)."""
+    """Curves of the results (:func:`result_names`) against the one varied parameter."""
     dims = list(ds["error"].dims)
-    names = [n for n in HEADLINE if n in ds] or [
-        n for n in ds.data_vars if ds[n].dims == tuple(dims)][:4]
-    names = [n for n in names if ds[n].dtype.kind == "f"]
+    names = result_names(ds)
     if not names:
         raise ClawlikeInputError("the sweep has no numeric results to draw")
     fig, axes = _pyplot().subplots(1, len(names), figsize=(3.8 * len(names), 3.6),
                                    squeeze=False, layout="constrained")
     for ax, name in zip(axes[0], names, strict=True):
-        ax.plot(ds[dims[0]].values, ds[name].values, "o-", clip_on=False)
+        ax.plot(ds[dims[0]].values, member_values(ds, name), "o-", clip_on=False)
         ax.margins(0.06)
         ax.set_xlabel(axis_label(ds, dims[0], with_description=False))
         ax.set_ylabel(axis_label(ds, name))
@@ -185,26 +198,25 @@ def curves_figure(ds):
 
 
 def map_variable(ds) -> str:
-    """What a two-parameter map shows: the run-out (or the first headline value the members
-    report), else their first float summary value that is not machine dependent
-    (:data:`~clawlike.studies.sweep.dataset.MACHINE_DEPENDENT`) and varies over
-    the members (else the first such value).
+    """What a two-parameter map shows: the first of :func:`result_names` (the run-out
+    where the members report it).
 
-    Raises ClawlikeInputError when the members report none (every member failed).
+    Raises ClawlikeInputError when the members report none.
     """
-    dims = tuple(ds["error"].dims)
-    candidates = [n for n in ds.data_vars
-                  if ds[n].dims == dims and ds[n].dtype.kind == "f" and n not in MACHINE_DEPENDENT]
-
-    def varies(name: str) -> bool:
-        values = ds[name].values[np.isfinite(ds[name].values)]
-        return values.size > 1 and values.min() < values.max()
-
-    found = next((n for n in HEADLINE if n in ds), None) or next(
-        (n for n in candidates if varies(n)), None) or next(iter(candidates), None)
-    if found is None:
+    names = result_names(ds, limit=1)
+    if not names:
         raise ClawlikeInputError("--figure: the members report no value to map")
-    return found
+    return names[0]
+
+
+def check_figure_sweep(vary: dict) -> None:
+    """Refuse, before any member runs, a ``--figure`` that :func:`plot_sweep` cannot draw:
+    a sweep over one or two numeric parameters (``vary``: name -> values, as the sweep's
+    plan converts them)."""
+    numeric = [name for name, values in vary.items()
+               if all(isinstance(v, int | float) and not isinstance(v, bool) for v in values)]
+    if len(vary) > 2 or len(numeric) != len(vary):
+        raise ClawlikeInputError("--figure draws sweeps over one or two numeric parameters")
 
 
 def plot_sweep(ds, path: str | Path, highlight: float | None = None) -> Path:

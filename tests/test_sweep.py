@@ -424,3 +424,59 @@ def test_open_run_of_a_sweep_file_names_the_function_that_opens_it(tmp_path):
         clawlike.open_run(out)
     with clawlike.open_sweep(out) as ds:
         assert ds.sizes["h_left"] == 2 and list(ds["error"].values) == ["", ""]
+
+
+def _fails_with_h_left_3(problem, values, fields=()):
+    """run_member, except that the member h_left = 3 is given a dam lower than its tail."""
+    changed = {**values, "h_right": 5.0} if values["h_left"] == 3.0 else values
+    return run_member(problem, changed, fields)
+
+
+def test_a_resume_whose_every_member_failed_leaves_no_earlier_file(tmp_path, monkeypatch):
+    # members lost with a worker keep the file and its member directory; when --resume then
+    # runs them and they fail too, every member failed: the earlier file (whose lost members
+    # were placeholders) is removed, not left to pass for a finished sweep
+    from clawlike.studies.sweep import executors
+
+    out = tmp_path / "s.nc"
+    # h_left = 4 runs first, in this process, and stops at its step limit; 3 dies in a worker
+    values, vary = {"nx": 20, "t_final": 0.1, "max_steps": 1}, {"h_left": [3.0, 4.0]}
+    monkeypatch.setattr(executors, "run_member", _dies_with_h_left_3)
+    first = sweep("dam-break", vary, values, workers=2, output=out)
+    errors = [str(e) for e in first["error"].values]
+    assert errors[0].startswith("worker lost:") and errors[1].startswith("StepLimitError:")
+    assert out.exists() and members_path(out).is_dir()
+    monkeypatch.setattr(executors, "run_member", _fails_with_h_left_3)
+    again = sweep("dam-break", vary, values, workers=1, output=out, resume=True)
+    assert str(again["error"].values[0]).startswith("ClawlikeInputError:")
+    assert not out.exists() and not members_path(out).exists()
+
+
+def test_json_of_a_failed_member_is_the_same_fresh_and_resumed(tmp_path, capsys):
+    out = tmp_path / "s.nc"
+    argv = ["sweep", "dam-break", "--vary", "h_left=1,3", "--set", "nx=20", "--set",
+            "t_final=0.1", "--workers", "1", "-o", str(out), "--json"]
+    assert main(argv) == 0
+    fresh = json.loads(capsys.readouterr().out)
+    assert main([*argv, "--resume"]) == 0
+    resumed = json.loads(capsys.readouterr().out)
+    assert fresh[0]["steps"] is None and isinstance(fresh[1]["steps"], int)
+    timings = ("wall_time_s", "compile_time_s", "ns_per_cell_step")
+    assert [{k: v for k, v in row.items() if k not in timings} for row in resumed] == \
+        [{k: v for k, v in row.items() if k not in timings} for row in fresh]
+
+
+def test_a_map_leaves_a_failed_members_count_blank(tmp_path):
+    # an integer count holds -1 (its _FillValue) for a failed member: the map draws no value
+    # there, in the dataset the command hands it and in the file read back alike
+    from clawlike.studies.sweep.driver import run_sweep
+    from clawlike.studies.sweep.plots import map_figure, member_values
+
+    raw = run_sweep("dam-break", {"h_left": [1.0, 2.0, 3.0], "h_right": [0.5, 1.0]},
+                    {"nx": 20, "t_final": 0.1}, workers=1).to_xarray()
+    assert int(raw["steps"].values[0, 1]) == -1  # h_left = h_right = 1: refused
+    values = member_values(raw, "steps", order=("h_right", "h_left"))
+    assert np.isnan(values[1, 0]) and np.isfinite(values).sum() == 5
+    fig = map_figure(raw, "h_left", "h_right", variable="steps")
+    filled = next(c for c in fig.axes[0].collections if hasattr(c, "levels"))
+    assert filled.levels.min() >= float(np.nanmin(values)) - 1.0 > -1.0

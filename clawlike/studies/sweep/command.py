@@ -17,7 +17,7 @@ from clawlike.errors import ClawlikeInputError, RunFailedError
 from clawlike.io.plain import PlainDataset
 from clawlike.io.signals import RunInterrupted, SignalGuard
 from clawlike.parsing import PROBLEM_HELP, SET_HELP, parse_set, positive_int
-from clawlike.studies.sweep.driver import run_sweep
+from clawlike.studies.sweep.driver import decoded_counts, run_sweep
 from clawlike.studies.sweep.members import (
     LOST_PREFIX,
     every_member_failed,
@@ -73,15 +73,26 @@ def _members_json(ds) -> str:
     names = [n for n in ds.data_vars if ds[n].dims == tuple(dims)]
     coordinates = [ds[d].values for d in dims]
     columns = {n: ds[n].values for n in names}
+    fills = {n: ds[n].attrs.get("_FillValue") for n in names}
+    counts = {n for n in names if _is_count(ds[n])}
     out = []
     for index in members:
         row = {d: _scalar(values, (k,)) for d, values, k in zip(dims, coordinates, index,
                                                                 strict=True)}
         for n, values in columns.items():
             value = _scalar(values, index)
-            row[n] = None if isinstance(value, float) and not math.isfinite(value) else value
+            missing = (isinstance(value, float) and not math.isfinite(value)) or (
+                fills[n] is not None and value == fills[n])
+            row[n] = None if missing else int(value) if n in counts else value
         out.append(row)
     return json.dumps(out)
+
+
+def _is_count(variable) -> bool:
+    """An integer count: stored as integers (a sweep just run), or decoded to floats from
+    a file where a member failed (``--resume`` of a finished sweep)."""
+    stored = getattr(variable, "encoding", {}).get("dtype")
+    return variable.dtype.kind in "iu" or (stored is not None and np.dtype(stored).kind in "iu")
 
 
 def sweep_values(args: argparse.Namespace) -> dict[str, Any]:
@@ -131,17 +142,17 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return exc.exit_status
+    errors = [str(e) for e in ds["error"].values.ravel()]
     if args.json:
         print(_members_json(ds))
     elif not args.quiet:
-        where = f" -> {args.output}" if args.output else ""
+        where = f" -> {args.output}" if args.output and not every_member_failed(errors) else ""
         print(
             f"{args.problem}: {ds.attrs['members']} members ({ds.attrs['members_computed']} "
             f"run, {ds.attrs['members_reused']} resumed){where}"
         )
         print(_table(ds))
     failed = int(ds.attrs["members_failed"])
-    errors = [str(e) for e in ds["error"].values.ravel()]
     if failed:
         first = next(e for e in errors if e)
         print(
@@ -160,7 +171,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
               f"{members_path(args.output)} is kept: repeat the command with --resume to "
               "run them again", file=sys.stderr)
     if args.figure:
-        figure_ds = ds.to_xarray() if isinstance(ds, PlainDataset) else ds
+        figure_ds = decoded_counts(ds.to_xarray()) if isinstance(ds, PlainDataset) else ds
         print(plot_sweep(figure_ds, args.figure, highlight=args.highlight), file=sys.stderr)
     return 0
 

@@ -31,7 +31,7 @@ from clawlike.studies.sweep.members import (
 )
 from clawlike.studies.sweep.plan import SweepPlan, make_plan
 
-__all__ = ["run_sweep", "sweep"]
+__all__ = ["decoded_counts", "run_sweep", "sweep"]
 
 
 def sweep(
@@ -104,10 +104,10 @@ def sweep(
                        output=output, resume=resume, overwrite=overwrite,
                        keep_members=keep_members, progress=progress, history=history,
                        fields=fields)
-    return _masked(result.to_xarray()) if isinstance(result, PlainDataset) else result
+    return decoded_counts(result.to_xarray()) if isinstance(result, PlainDataset) else result
 
 
-def _masked(ds):
+def decoded_counts(ds):
     """``ds`` with each integer variable that holds its ``_FillValue`` (a failed member's
     count) as floats, NaN there, the fill moved to its encoding: as xarray decodes the file."""
     for name in list(ds.data_vars):
@@ -178,7 +178,12 @@ def run_sweep(
     ds.attrs.update(members_computed=np.int32(computed), members_reused=np.int32(len(done)))
     if output is not None:
         if every_member_failed(record["error"] for record in records.values()):
-            shutil.rmtree(directory, ignore_errors=True)  # nothing computed: no file
+            # nothing computed: no file; one this sweep wrote before (members lost with
+            # a worker, run again by this resume) holds no result either
+            if resume and done:
+                output.unlink(missing_ok=True)
+            if not keep_members:
+                shutil.rmtree(directory, ignore_errors=True)
             return ds
         write_dataset(ds, output)
         lost = any(record.get("lost") for record in records.values())

@@ -81,7 +81,7 @@ def map_figure(ds, x: str = "mu", y: str = "Ls", variable: str = "runout_m",
     """The Figure of :func:`plot_map` (not saved)."""
     plt = _pyplot()
     xs, ys = ds[x].values.astype(float), ds[y].values.astype(float)
-    panels = [(ds[variable].transpose(y, x).values, axis_label(ds, variable), highlight)]
+    panels = [(member_values(ds, variable, order=(y, x)), axis_label(ds, variable), highlight)]
     if "static_time_s" in ds and "front_stop_time_s" in ds:
         lag = (ds["static_time_s"] - ds["front_stop_time_s"]).transpose(y, x)
         panels.append((lag.values, f"{symbol('lag_s')} [s]", None))
@@ -147,11 +147,13 @@ def _save(fig, path):
     return fig if path is None else save_figure(fig, path)
 
 
-def member_values(ds, name: str) -> np.ndarray:
+def member_values(ds, name: str, order: tuple[str, ...] | None = None) -> np.ndarray:
     """Variable ``name`` as floats, NaN for the members without a value (an integer
-    count's ``_FillValue``, as a failed member has)."""
-    values = np.asarray(ds[name].values, dtype=float)
-    fill = ds[name].attrs.get("_FillValue")
+    count's ``_FillValue``, as a failed member has); its dimensions in ``order`` if given
+    (an ``xarray.Dataset``'s)."""
+    variable = ds[name] if order is None else ds[name].transpose(*order)
+    values = np.asarray(variable.values, dtype=float)
+    fill = variable.attrs.get("_FillValue")
     return np.where(values == fill, np.nan, values) if fill is not None else values
 
 

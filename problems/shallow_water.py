@@ -46,6 +46,9 @@ class DamBreak(Problem):
         if self.h_right >= self.h_left:
             raise ClawlikeInputError(
                 f"h_right ({self.h_right}) must be below h_left ({self.h_left})")
+        if not self.lower < self.upper:
+            raise ClawlikeInputError(
+                f"lower ({self.lower}) must be below upper ({self.upper})")
         if not self.lower < self.x_dam < self.upper:
             raise ClawlikeInputError(f"x_dam ({self.x_dam}) must lie inside "
                                      f"[{self.lower}, {self.upper}]")

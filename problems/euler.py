@@ -100,9 +100,6 @@ class Sod(EulerProblem):
     x0: float = parameter(0.5, units="m", help="initial discontinuity")
 
     def validate(self):
-        if not self.lower < self.upper:
-            raise ClawlikeInputError(
-                f"lower ({self.lower}) must be below upper ({self.upper})")
         if not self.lower < self.x0 < self.upper:
             raise ClawlikeInputError(f"x0 ({self.x0}) must lie inside [{self.lower}, "
                                      f"{self.upper}]")

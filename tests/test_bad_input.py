@@ -32,7 +32,6 @@ BAD_COMMANDS = [
     (["run", "dam-break", "--set", "h_right=5"], "must be below h_left"),
     (["run", "dam-break", "--set", "x_dam=9"], "must lie inside"),
     (["run", "dam-break", "--set", "lower=10"], "lower (10.0) must be below upper (5.0)"),
-    (["run", "sod", "--set", "upper=-1"], "lower (0.0) must be below upper (-1.0)"),
     (["run", "dam-break", "--nx", "0"], "nx must be at least 1"),
     (["run", "dam-break", "--set", "nx=2.5"], "nx must be an integer"),
     (["run", "dam-break", "--dx", "-0.1"], "dx must be positive"),

@@ -72,17 +72,15 @@ def _members_json(ds) -> str:
     dims, members = _members(ds)
     names = [n for n in ds.data_vars if ds[n].dims == tuple(dims)]
     coordinates = [ds[d].values for d in dims]
-    columns = {n: ds[n].values for n in names}
-    fills = {n: ds[n].attrs.get("_FillValue") for n in names}
     counts = {n for n in names if _is_count(ds[n])}
+    columns = {n: member_values(ds, n) if n in counts else ds[n].values for n in names}
     out = []
     for index in members:
         row = {d: _scalar(values, (k,)) for d, values, k in zip(dims, coordinates, index,
                                                                 strict=True)}
         for n, values in columns.items():
             value = _scalar(values, index)
-            missing = (isinstance(value, float) and not math.isfinite(value)) or (
-                fills[n] is not None and value == fills[n])
+            missing = isinstance(value, float) and not math.isfinite(value)
             row[n] = None if missing else int(value) if n in counts else value
         out.append(row)
     return json.dumps(out)
@@ -143,10 +141,11 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         )
         return exc.exit_status
     errors = [str(e) for e in ds["error"].values.ravel()]
+    nothing_computed = every_member_failed(errors)
     if args.json:
         print(_members_json(ds))
     elif not args.quiet:
-        where = f" -> {args.output}" if args.output and not every_member_failed(errors) else ""
+        where = f" -> {args.output}" if args.output and not nothing_computed else ""
         print(
             f"{args.problem}: {ds.attrs['members']} members ({ds.attrs['members_computed']} "
             f"run, {ds.attrs['members_reused']} resumed){where}"
@@ -159,13 +158,13 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             f"clawlike: {failed} of {ds.attrs['members']} members failed (first: {first})",
             file=sys.stderr,
         )
-    if every_member_failed(errors):  # a mistake in the command (status 2), else status 3
+    if nothing_computed:  # a mistake in the command (status 2), else status 3
         message = "every member failed" + (f"; nothing is written to {args.output}"
                                             if args.output else "")
         if all(e.startswith(f"{ClawlikeInputError.__name__}:") for e in errors):
             raise ClawlikeInputError(message)
         raise RunFailedError(message)
-    lost = sum(1 for e in ds["error"].values.ravel() if str(e).startswith(LOST_PREFIX))
+    lost = sum(1 for e in errors if e.startswith(LOST_PREFIX))
     if lost and args.output:
         print(f"clawlike: {lost} members were lost with their worker; "
               f"{members_path(args.output)} is kept: repeat the command with --resume to "

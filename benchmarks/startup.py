@@ -11,7 +11,11 @@ against a baseline measured in the same rounds:
 - ``clawlike run dam-break -o out.nc`` end to end (target: ≤ 1.5x a PyClaw script
   running the same dam break — 400 cells, Roe with entropy fix, van Leer, t = 2 s,
   10 output intervals — and writing its output files, when clawpack is installed;
-  otherwise reported against ``import numpy``).
+  otherwise reported against ``import numpy``), twice: with the kernels from Numba's
+  cache (``CLAWLIKE_AHEAD=0``), and with the library that ``clawlike ahead dam-break``
+  compiles ahead of time, whose run does not import Numba. The library is built once
+  before the rounds (its build time is printed) in a temporary ``CLAWLIKE_CACHE_DIR``,
+  Numba's cache staying the user's, so the benchmark leaves the user's cache as it was.
 
 The kernels' cache is warmed by one untimed run first, as after any first use.
 The commands run without ``PYTHONDONTWRITEBYTECODE`` (which this project's
@@ -94,8 +98,13 @@ FLOOR_DEFERRED = "floor, BLAS probe deferred"
 FLOOR_FROZEN = "floor, BLAS probe deferred, heap frozen at exit"
 
 
+RUN = "clawlike run dam-break -o out.nc"
+RUN_AHEAD = "clawlike run dam-break -o out.nc, after clawlike ahead dam-break"
+
+
 def commands(workdir: Path) -> dict[str, list[str]]:
-    """The timed commands, by label."""
+    """The timed commands, by label (each a list of words; ``NAME=value`` words first
+    are environment settings)."""
     py, cli = str(BIN / "python"), str(BIN / "clawlike")
     out = str(workdir / "out.nc")
     cases = {
@@ -104,8 +113,9 @@ def commands(workdir: Path) -> dict[str, list[str]]:
         "import clawlike": [py, "-c", "import clawlike"],
         "clawlike --help": [cli, "--help"],
         "clawlike list": [cli, "list"],
-        "clawlike run dam-break -o out.nc": [cli, "run", "dam-break", "-o", out, "--overwrite",
-                                             "--quiet"],
+        RUN: ["CLAWLIKE_AHEAD=0", cli, "run", "dam-break", "-o", out, "--overwrite", "--quiet"],
+        RUN_AHEAD: [f"CLAWLIKE_CACHE_DIR={workdir / 'cache'}", f"NUMBA_CACHE_DIR={numba_cache()}",
+                    cli, "run", "dam-break", "-o", out, "--overwrite", "--quiet"],
     }
     (workdir / "floor_kernel.py").write_text(FLOOR_KERNEL)
     deferred = "from clawlike.jit import import_numba\nimport_numba()"
@@ -127,7 +137,31 @@ def user_environment() -> dict[str, str]:
     """This process's environment, with bytecode written as a user's Python does."""
     env = dict(os.environ)
     env.pop("PYTHONDONTWRITEBYTECODE", None)
+    env.pop("CLAWLIKE_AHEAD", None)
     return env
+
+
+def split(cmd: list[str], env: dict[str, str]) -> tuple[list[str], dict[str, str]]:
+    """The command's words and its environment (leading ``NAME=value`` words applied)."""
+    settings = [word for word in cmd if "=" in word and word.split("=")[0].isupper()]
+    return cmd[len(settings):], {**env, **dict(word.split("=", 1) for word in settings)}
+
+
+def numba_cache() -> str:
+    """The user's Numba cache of these sources (what a run without the library loads)."""
+    from clawlike.jit import kernel_cache_directory
+
+    return os.environ.get("NUMBA_CACHE_DIR") or str(kernel_cache_directory())
+
+
+def build_library(workdir: Path) -> float:
+    """``clawlike ahead dam-break`` into ``workdir/cache`` (Numba's cache the user's) [s]."""
+    env = {**user_environment(), "CLAWLIKE_CACHE_DIR": str(workdir / "cache"),
+           "NUMBA_CACHE_DIR": numba_cache()}
+    start = time.perf_counter()
+    subprocess.run([str(BIN / "clawlike"), "ahead", "dam-break"], check=True,
+                   capture_output=True, env=env)
+    return time.perf_counter() - start
 
 
 def children_cpu() -> float:
@@ -140,13 +174,13 @@ def measure(cases: dict[str, list[str]], repeats: int) -> tuple[dict, dict]:
     """Median wall and CPU times [s] of each command over ``repeats`` interleaved rounds."""
     times: dict[str, list[float]] = {label: [] for label in cases}
     cpu: dict[str, list[float]] = {label: [] for label in cases}
-    env = user_environment()
-    for cmd in cases.values():  # warm caches (kernels, bytecode, page cache) untimed
-        subprocess.run(cmd, check=True, capture_output=True, env=env)
+    runs = {label: split(cmd, user_environment()) for label, cmd in cases.items()}
+    for words, env in runs.values():  # warm caches (kernels, bytecode, page cache) untimed
+        subprocess.run(words, check=True, capture_output=True, env=env)
     for _ in range(repeats):
-        for label, cmd in cases.items():
+        for label, (words, env) in runs.items():
             start, start_cpu = time.perf_counter(), children_cpu()
-            subprocess.run(cmd, check=True, capture_output=True, env=env)
+            subprocess.run(words, check=True, capture_output=True, env=env)
             times[label].append(time.perf_counter() - start)
             cpu[label].append(children_cpu() - start_cpu)
     return ({label: statistics.median(v) for label, v in times.items()},
@@ -157,22 +191,23 @@ def table(median: dict[str, float], cpu: dict[str, float]) -> str:
     bare, numpy = median["python -c pass"], median["import numpy"]
     run_ref = ("PyClaw dam break script" if "PyClaw dam break script" in median
                else "import numpy")
-    run = median["clawlike run dam-break -o out.nc"]
+    run, ahead = median[RUN], median[RUN_AHEAD]
     rows = [
         ("import clawlike", f"{median['import clawlike'] - bare:+.3f} s over a bare start",
          "≤ +0.3 s"),
         ("clawlike --help", f"{median['clawlike --help'] / numpy:.2f} x import numpy", "≤ 1.5x"),
         ("clawlike list", f"{median['clawlike list'] / numpy:.2f} x import numpy", "≤ 3x"),
-        ("clawlike run dam-break -o out.nc",
-         f"{run / median[run_ref]:.2f} x {run_ref}",
+        (RUN_AHEAD, f"{ahead / median[run_ref]:.2f} x {run_ref}",
          "≤ 1.5x PyClaw" if run_ref != "import numpy" else "(no clawpack installed)"),
+        (RUN + " (kernels from Numba's cache)", f"{run / median[run_ref]:.2f} x {run_ref}",
+         "(without the library)"),
         (FLOOR_AS_SHIPPED, f"{median[FLOOR_AS_SHIPPED] / median[run_ref]:.2f} x {run_ref}",
          "(the floor)"),
         (FLOOR_DEFERRED, f"{median[FLOOR_DEFERRED] / median[run_ref]:.2f} x {run_ref}",
          "(the floor)"),
         (FLOOR_FROZEN, f"{median[FLOOR_FROZEN] / median[run_ref]:.2f} x {run_ref}",
          "(the floor of the console script)"),
-        ("clawlike run dam-break -o out.nc",
+        (RUN + " (kernels from Numba's cache)",
          f"{run - median[FLOOR_FROZEN]:+.3f} s over the console script's floor", "(info)"),
     ]
     load = Path("/proc/loadavg").read_text().split()[:3] if Path("/proc/loadavg").exists() else []
@@ -185,7 +220,8 @@ def table(median: dict[str, float], cpu: dict[str, float]) -> str:
               f"{cpu['import clawlike'] - cpu['python -c pass']:+.3f} s over a bare start, "
               f"`clawlike --help` {cpu['clawlike --help'] / cpu['import numpy']:.2f}x and "
               f"`clawlike list` {cpu['clawlike list'] / cpu['import numpy']:.2f}x `import "
-              f"numpy`, the run {cpu['clawlike run dam-break -o out.nc'] / ref_cpu:.2f}x the "
+              f"numpy`, the run {cpu[RUN_AHEAD] / ref_cpu:.2f}x (library) and "
+              f"{cpu[RUN] / ref_cpu:.2f}x (Numba's cache) the "
               f"PyClaw script (or `import numpy`) and the deferred floor "
               f"{cpu[FLOOR_DEFERRED] / ref_cpu:.2f}x."]
     lines += ["", "| what | ratio | target |", "|---|---|---|"]
@@ -199,8 +235,10 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--markdown", type=Path, help="also write the tables here")
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
+        build = build_library(Path(tmp))
         median, cpu = measure(commands(Path(tmp)), args.repeats)
-    text = table(median, cpu)
+    text = table(median, cpu) + (f"\n\n`clawlike ahead dam-break` (once, before the rounds) "
+                                 f"took {build:.1f} s.")
     print(text)
     if args.markdown:
         args.markdown.write_text(text + "\n")

@@ -33,8 +33,11 @@ _DEPTH = threading.local()
 
 
 def compile_seconds() -> float:
-    """Seconds spent so far in this process compiling or loading compiled kernels."""
-    return _STATE["seconds"]
+    """Seconds spent so far in this process compiling or loading compiled kernels
+    (Numba's, and reading a library compiled ahead of time)."""
+    from clawlike.ahead.library import load_seconds
+
+    return _STATE["seconds"] + load_seconds()
 
 
 class CompileClock:
@@ -59,37 +62,48 @@ def _announce(quiet_env: str = "CLAWLIKE_QUIET_COMPILE") -> None:
 
 
 def install() -> None:
-    """Start counting (idempotent; imports Numba, so call it only when kernels will run)."""
+    """Start counting (idempotent; imports Numba, unless this process reads kernels from
+    a library compiled ahead of time: then counting starts when Numba is imported).
+
+    A run whose kernels all come from the library never imports Numba; its
+    ``compile_time_s`` is the time spent reading the library.
+    """
     with _LOCK:
         if _STATE["installed"]:
             return
-        from clawlike.jit import import_numba
-
-        import_numba()  # first, so that Numba's BLAS probe stays lazy
-        from numba.core import event
-        from numba.core.dispatcher import Dispatcher
-
-        original = Dispatcher._compile_for_args
-
-        def timed(self, *args, **kws):
-            depth = getattr(_DEPTH, "value", 0)
-            if depth:
-                return original(self, *args, **kws)
-            _DEPTH.value = 1
-            start = time.perf_counter()
-            try:
-                return original(self, *args, **kws)
-            finally:
-                _DEPTH.value = 0
-                _STATE["seconds"] += time.perf_counter() - start
-
-        class _FirstCompile(event.Listener):
-            def on_start(self, event_):
-                _announce()
-
-            def on_end(self, event_):
-                pass
-
-        Dispatcher._compile_for_args = timed
-        event.register("numba:compile", _FirstCompile())
         _STATE["installed"] = True
+    from clawlike.jit import import_numba, library_in_use, when_numba_imported
+
+    if not library_in_use():
+        import_numba()  # first, so that Numba's BLAS probe stays lazy
+    when_numba_imported(_count_numba_calls)
+
+
+def _count_numba_calls(numba) -> None:
+    """Wrap Numba's dispatcher entry for new argument types, and announce a first compile."""
+    from numba.core import event
+    from numba.core.dispatcher import Dispatcher
+
+    original = Dispatcher._compile_for_args
+
+    def timed(self, *args, **kws):
+        depth = getattr(_DEPTH, "value", 0)
+        if depth:
+            return original(self, *args, **kws)
+        _DEPTH.value = 1
+        start = time.perf_counter()
+        try:
+            return original(self, *args, **kws)
+        finally:
+            _DEPTH.value = 0
+            _STATE["seconds"] += time.perf_counter() - start
+
+    class _FirstCompile(event.Listener):
+        def on_start(self, event_):
+            _announce()
+
+        def on_end(self, event_):
+            pass
+
+    Dispatcher._compile_for_args = timed
+    event.register("numba:compile", _FirstCompile())

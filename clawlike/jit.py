@@ -11,6 +11,11 @@ The compiled code is the one ``numba.njit`` would give at import: the same
 Python function, the same options (hence the same numbers and the same
 on-disk cache).
 
+Where ``clawlike ahead`` has compiled a kernel ahead of time for the types of
+a call (:mod:`clawlike.ahead.library`), the placeholder calls that compiled
+code instead, and Numba is not imported at all; a call the library cannot
+take hands every kernel to Numba as above.
+
 Numba is imported through :func:`import_numba`, which defers the probe by
 which Numba's ``numba.np.arraymath`` checks, when it is first imported (at the
 first compile or cache load of a process), that SciPy's BLAS is there: that
@@ -38,10 +43,18 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-__all__ = ["LazyKernel", "compile_all", "import_numba", "kernel_cache_directory", "njit",
-           "source_key", "use_source_keyed_cache"]
+__all__ = ["LazyKernel", "all_kernels", "callable_kernel", "compile_all", "import_numba",
+           "library_in_use",
+           "kernel_cache_directory", "njit", "source_key", "use_source_keyed_cache",
+           "when_numba_imported"]
 
 _PENDING: list[LazyKernel] = []
+#: Every kernel marked in this process, in the order marked.
+_ALL: list[LazyKernel] = []
+#: Called once with the module when :func:`import_numba` first runs.
+_NUMBA_HOOKS: list[Callable[[Any], None]] = []
+_NUMBA_STATE = {"imported": False}
+_UNSET = object()
 _LOCK = threading.RLock()
 #: Modules whose globals are searched for placeholders (clawlike and its plugins' names).
 MODULE_PREFIXES = ("clawlike",)
@@ -62,6 +75,7 @@ class LazyKernel:
         self.py_func = function
         self.options = options
         self.dispatcher: Any = None
+        self._ahead: Any = _UNSET
         self.__name__ = function.__name__
         self.__qualname__ = function.__qualname__
         self.__module__ = function.__module__
@@ -70,11 +84,30 @@ class LazyKernel:
 
     def __call__(self, *args: Any) -> Any:
         if self.dispatcher is None:
+            ahead = self.ahead()
+            if ahead is not None:
+                return ahead(*args)
             compile_all()
         return self.dispatcher(*args)
 
+    def ahead(self):
+        """The kernel compiled ahead of time (:class:`~clawlike.ahead.library.AheadKernel`),
+        or None where no library holds it."""
+        if self._ahead is _UNSET:
+            from clawlike.ahead.library import AheadKernel, kernel_name, lookup
+
+            name = kernel_name(self.py_func)
+            entries = lookup(name, kernel_cache_directory)
+            self._ahead = None if entries is None else AheadKernel(name, entries, self._by_numba)
+        return self._ahead
+
+    def _by_numba(self, *args: Any) -> Any:
+        """The call by Numba (a call the library cannot take)."""
+        compile_all()
+        return self.dispatcher(*args)
+
     def __getattr__(self, name: str) -> Any:  # signatures, inspect_types, ...
-        if name.startswith("__") or name in ("py_func", "options", "dispatcher"):
+        if name.startswith("__") or name in ("py_func", "options", "dispatcher", "_ahead"):
             raise AttributeError(name)
         if self.dispatcher is None:
             compile_all()
@@ -92,6 +125,7 @@ def njit(function: Callable | None = None, **options: Any):
         kernel = LazyKernel(func, options)
         with _LOCK:
             _PENDING.append(kernel)
+            _ALL.append(kernel)
         return kernel
 
     return mark(function) if function is not None else mark
@@ -113,6 +147,47 @@ def compile_all() -> None:
             kernel.dispatcher = numba.njit(**kernel.options)(kernel.py_func)
         _PENDING.clear()
         replace_placeholders()
+
+
+def callable_kernel(kernel):
+    """What Python should call for ``kernel``: its compiled-ahead entry points where a
+    library holds it and Numba is not in use yet, else its Numba dispatcher (made now),
+    or, where a library is in use but lacks it, the placeholder (Numba only if called).
+
+    Any other callable is returned as it is.
+    """
+    if isinstance(kernel, LazyKernel):
+        if kernel.dispatcher is None:
+            ahead = kernel.ahead()
+            if ahead is not None:
+                return ahead
+            if library_in_use():
+                return kernel  # not in the library: Numba only if it is called
+            compile_all()
+        return kernel.dispatcher
+    return kernel
+
+
+def library_in_use() -> bool:
+    """Whether this process reads kernels from a library compiled ahead of time."""
+    from clawlike.ahead.library import in_use
+
+    return in_use(kernel_cache_directory)
+
+
+def all_kernels() -> list[LazyKernel]:
+    """Every kernel marked with :func:`njit` in this process so far."""
+    with _LOCK:
+        return list(_ALL)
+
+
+def when_numba_imported(hook: Callable[[Any], None]) -> None:
+    """Call ``hook(numba)`` when :func:`import_numba` first runs (now, if it has)."""
+    with _LOCK:
+        if not _NUMBA_STATE["imported"]:
+            _NUMBA_HOOKS.append(hook)
+            return
+    hook(import_numba())
 
 
 def replace_placeholders() -> None:
@@ -153,6 +228,12 @@ def import_numba():
     if "numba.np.arraymath" not in sys.modules:
         _defer_blas_probe()
     use_source_keyed_cache(numba.config)
+    with _LOCK:
+        hooks = list(_NUMBA_HOOKS) if not _NUMBA_STATE["imported"] else []
+        _NUMBA_STATE["imported"] = True
+        _NUMBA_HOOKS.clear()
+    for hook in hooks:
+        hook(numba)
     return numba
 
 

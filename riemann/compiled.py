@@ -23,23 +23,21 @@ from __future__ import annotations
 
 import numpy as np
 
-from clawlike.jit import LazyKernel, compile_all, njit
+from clawlike.jit import callable_kernel, njit
 
 __all__ = ["CompiledSolve", "store_two_waves", "max_speed", "largest_speed", "dispatcher"]
 
 
 def dispatcher(kernel):
-    """The Numba dispatcher of a :func:`clawlike.jit.njit` kernel (compiling pending ones).
+    """What Python calls for a :func:`clawlike.jit.njit` kernel: its Numba dispatcher
+    (compiling pending ones), or its entry points compiled ahead of time
+    (:func:`clawlike.jit.callable_kernel`).
 
     Kernels handed to the Simulation are called once per step from Python;
     handing it the dispatcher rather than the placeholder saves a Python call
     each time.
     """
-    if isinstance(kernel, LazyKernel):
-        if kernel.dispatcher is None:
-            compile_all()
-        return kernel.dispatcher
-    return kernel
+    return callable_kernel(kernel)
 
 
 class CompiledSolve:

@@ -37,6 +37,8 @@ LAYERS = {
     "clawlike.problems": "builtins",
     "clawlike.sources": "builtins",
     "clawlike.riemann": "builtins",
+    "clawlike.ahead": "studies",  # clawlike ahead runs problems to see their kernels
+    "clawlike.ahead.library": "core",  # read by clawlike.jit, imports nothing of clawlike
 }
 #: The layers each layer may import (besides itself).
 ALLOWED = {

@@ -48,6 +48,8 @@ EXTRA_COMMANDS: dict[str, tuple[str, str]] = {
     "sweep": ("clawlike.studies.sweep", "run a problem over the outer product of parameter values"),
     "scaling": ("clawlike.studies.scaling_command",
                 "aspect-ratio scaling study with power-law fits"),
+    "ahead": ("clawlike.ahead.command",
+              "compile the kernels of some runs ahead of time (they start sooner)"),
 }
 
 

@@ -1,0 +1,287 @@
+"""Build the library of kernels compiled ahead of time (``clawlike ahead``).
+
+The kernels a run calls, and the types it calls them with, are found by
+running it: each named problem runs once at its defaults through Numba, and
+every clawlike kernel Numba then holds is exported, once per signature, by
+Numba's ``pycc`` into an extension module (one per error model, since pycc
+compiles a module with one set of flags). The library is written beside
+Numba's cache (:func:`clawlike.jit.kernel_cache_directory`), so that an edit of
+any kernel source makes it stale, as it does Numba's cache.
+
+Building needs what ``pycc`` needs: a C compiler, the Python headers and
+setuptools (the machine's ``cc``; about 5 s per module and 1 s per signature).
+
+Notes
+-----
+``pycc`` compiles the same Python function (``LazyKernel.py_func``) with the
+same type signature Numba's just-in-time compile used, the callees resolved
+from the same module globals, and the kernel's ``error_model``; the code is
+generated for a generic CPU of this architecture, so that the library stays
+valid if the cache moves to another machine of the same kind. Kernels with
+options the export cannot reproduce (anything besides ``cache``,
+``error_model``, ``inline`` and ``boundscheck``), and signatures with types
+other than arrays, booleans, integers and floats, are left to Numba.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import shutil
+import sys
+import tempfile
+import time
+import warnings
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from clawlike.ahead.library import (
+    LIBRARY_FORMAT,
+    environment_key,
+    kernel_name,
+    library_directory,
+    reset,
+)
+from clawlike.errors import ClawlikeInputError
+from clawlike.jit import LazyKernel, all_kernels, compile_all, import_numba, kernel_cache_directory
+
+__all__ = ["BuildReport", "Export", "build_library", "exports_of", "type_code"]
+
+#: Kernel options the export reproduces (``inline`` acts on callers, ``cache`` on disk).
+REPRODUCIBLE_OPTIONS = frozenset({"cache", "error_model", "inline", "boundscheck"})
+
+
+@dataclass(frozen=True)
+class Export:
+    """One kernel signature to export.
+
+    Attributes
+    ----------
+    kernel : LazyKernel
+    codes : tuple of str
+        The argument codes (:func:`clawlike.ahead.library.argument_code`).
+    signature : numba signature
+        Return type and argument types.
+    error_model : str
+        ``"python"`` or ``"numpy"``.
+    """
+
+    kernel: LazyKernel
+    codes: tuple[str, ...]
+    signature: Any
+    error_model: str
+
+
+@dataclass(frozen=True)
+class BuildReport:
+    """What :func:`build_library` built.
+
+    Attributes
+    ----------
+    directory : Path
+        The library (``manifest.json`` and the extension modules).
+    kernels, signatures : int
+        Kernels and signatures exported.
+    skipped : tuple of str
+        Kernels (``module:qualname``) left to Numba, each with the reason.
+    seconds : float
+        Wall time of the build, the runs included.
+    """
+
+    directory: Path
+    kernels: int
+    signatures: int
+    skipped: tuple[str, ...] = field(default=())
+    seconds: float = 0.0
+
+
+def type_code(numba_type) -> str | None:
+    """The argument code of a Numba type (what :func:`argument_code` gives its values).
+
+    Examples
+    --------
+    >>> from numba import types
+    >>> type_code(types.Array(types.float64, 2, "F"))
+    'f8/2/F/w'
+    >>> type_code(types.boolean), type_code(types.int64), type_code(types.float64)
+    ('b1', 'i8', 'f8')
+    >>> type_code(types.UniTuple(types.float64, 2)) is None
+    True
+    """
+    from numba.core import types
+    from numba.np.numpy_support import as_dtype
+
+    if isinstance(numba_type, types.Array):
+        if not isinstance(numba_type.dtype, types.Boolean | types.Integer | types.Float):
+            return None
+        code = (f"{as_dtype(numba_type.dtype).str[1:]}/{numba_type.ndim}/{numba_type.layout}/"
+                f"{'w' if numba_type.mutable else 'r'}")
+        return code if numba_type.aligned else code + "u"
+    if isinstance(numba_type, types.Boolean):
+        return "b1"
+    if isinstance(numba_type, types.Integer | types.Float):
+        return as_dtype(numba_type).str[1:]
+    return None
+
+
+def exports_of(kernels: Iterable[LazyKernel]) -> tuple[list[Export], list[str]]:
+    """The signatures Numba holds for ``kernels``, and the kernels left out (with why)."""
+    exports, skipped = [], []
+    for kernel in kernels:
+        if kernel.dispatcher is None or not kernel.dispatcher.signatures:
+            continue
+        name = kernel_name(kernel.py_func)
+        extra = set(kernel.options) - REPRODUCIBLE_OPTIONS
+        if extra or kernel.options.get("boundscheck"):
+            skipped.append(f"{name}: options {sorted(extra) or ['boundscheck']}")
+            continue
+        for args in kernel.dispatcher.signatures:
+            codes = tuple(type_code(arg) for arg in args)
+            if None in codes:
+                skipped.append(f"{name}{tuple(str(arg) for arg in args)}: argument types")
+                continue
+            result = kernel.dispatcher.overloads[args].signature.return_type
+            exports.append(Export(kernel, codes, result(*args),
+                                  kernel.options.get("error_model", "python")))
+    return exports, skipped
+
+
+def build_library(problems: Sequence[str], *, runs: Callable[[str], Any] | None = None,
+                  log: Callable[[str], None] = lambda line: None) -> BuildReport:
+    """Run ``problems`` through Numba and export the kernels they called.
+
+    Parameters
+    ----------
+    problems : sequence of str
+        Registered problem names; each runs once at its defaults (no file).
+    runs : callable, optional
+        ``runs(name)`` runs a problem (default: ``clawlike.run(name)``).
+    log : callable
+        Receives one line per step of the build.
+
+    Returns
+    -------
+    BuildReport
+
+    Raises
+    ------
+    ClawlikeInputError
+        If Numba's ``pycc`` or its toolchain (setuptools) is missing, or the
+        kernel cache cannot be written.
+    """
+    start = time.perf_counter()
+    cache = kernel_cache_directory()
+    if cache is None:
+        raise ClawlikeInputError("the kernel cache directory cannot be written "
+                                 "(set CLAWLIKE_CACHE_DIR)")
+    _require_pycc()
+    import_numba()
+    compile_all()
+    run = runs or _run_at_defaults
+    with _numba_only():
+        for name in problems:
+            log(f"running {name} through Numba to see its kernels")
+            run(name)
+            compile_all()  # kernels of modules the run imported
+    exports, skipped = exports_of(all_kernels())
+    target = library_directory(cache)
+    digest = hashlib.sha1(f"{cache.name}{time.time_ns()}".encode()).hexdigest()[:10]
+    with tempfile.TemporaryDirectory(dir=cache, prefix="ahead-build-") as scratch:
+        manifest = _compile_modules(exports, Path(scratch), f"clawlike_ahead_{digest}", log)
+        (Path(scratch) / "manifest.json").write_text(json.dumps(manifest, indent=1))
+        _replace_directory(Path(scratch), target)
+    reset()
+    return BuildReport(target, len({export.kernel for export in exports}), len(exports),
+                       tuple(skipped), time.perf_counter() - start)
+
+
+@contextlib.contextmanager
+def _numba_only():
+    """Every kernel through Numba (none from an earlier library) while the runs are seen."""
+    import os
+
+    from clawlike.ahead.library import SWITCH
+
+    before = os.environ.get(SWITCH)
+    os.environ[SWITCH] = "0"
+    try:
+        yield
+    finally:
+        if before is None:
+            os.environ.pop(SWITCH)
+        else:
+            os.environ[SWITCH] = before
+
+
+def _run_at_defaults(name: str):
+    from clawlike.api import run
+
+    return run(name)
+
+
+def _require_pycc() -> None:
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            import numba.pycc  # noqa: F401
+            import setuptools  # noqa: F401
+    except ImportError as error:
+        raise ClawlikeInputError(f"building kernels ahead of time needs Numba's pycc and "
+                                 f"setuptools: {error}") from None
+
+
+def _compile_modules(exports: list[Export], scratch: Path, prefix: str,
+                     log: Callable[[str], None]) -> dict:
+    """One extension module per error model in ``scratch``; the manifest describing them."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        from numba.pycc import CC
+    manifest: dict[str, Any] = {"format": LIBRARY_FORMAT, "environment": environment_key(),
+                                "modules": {}, "kernels": {}}
+    for model in sorted({export.error_model for export in exports}):
+        module_name = f"{prefix}_{model}"
+        chosen = [export for export in exports if export.error_model == model]
+        log(f"compiling {len(chosen)} signatures ({model} error model)")
+        compiler = CC(module_name)
+        compiler.output_dir = str(scratch)
+        for number, export in enumerate(chosen):
+            symbol = f"k{number}"
+            compiler.export(symbol, export.signature)(export.kernel.py_func)
+            manifest["kernels"].setdefault(kernel_name(export.kernel.py_func), []).append(
+                {"module": module_name, "symbol": symbol, "codes": list(export.codes)})
+        with _pycc_error_model(model), contextlib.redirect_stdout(sys.stderr):
+            compiler.compile()
+        manifest["modules"][module_name] = next(scratch.glob(f"{module_name}.*")).name
+    return manifest
+
+
+@contextlib.contextmanager
+def _pycc_error_model(model: str):
+    """Make ``pycc`` compile with ``error_model=model`` (it builds its flags from
+    ``numba.pycc.compiler.Flags()``, whose default is ``"python"``)."""
+    from numba.core.compiler import Flags
+    from numba.pycc import compiler
+
+    def flags() -> Flags:
+        made = Flags()
+        made.error_model = model
+        return made
+
+    compiler.Flags = flags
+    try:
+        yield
+    finally:
+        compiler.Flags = Flags
+
+
+def _replace_directory(source: Path, target: Path) -> None:
+    """Move ``source``'s files to ``target``, the manifest last (readers check it first)."""
+    if target.exists():
+        shutil.rmtree(target)
+    target.mkdir(parents=True)
+    for path in sorted(source.iterdir(), key=lambda path: path.name == "manifest.json"):
+        if path.is_file():
+            shutil.move(str(path), target / path.name)

@@ -1,0 +1,227 @@
+"""Kernels compiled ahead of time: found, loaded and called without importing Numba.
+
+``clawlike ahead`` (:mod:`clawlike.ahead.build`) compiles the kernels that given
+runs call, for the argument types they were called with, into extension
+modules in the kernel cache (``<kernel cache>/ahead/``). When such a library
+is there, matches the installed sources, Python, NumPy and Numba, and every
+kernel a run calls is in it for the types of the call, the run never imports
+Numba: that saves a process about 0.3 s of ``import numba`` and 0.1-0.2 s of
+loading cached kernels. Anything else (a kernel or a type the library lacks,
+a stale library, ``CLAWLIKE_AHEAD=0``) goes to Numba as before, so a library
+can only make a run start sooner, never change what it computes: the
+extension holds the code Numba compiles from the same Python function with
+the same options, for a generic CPU of the machine's architecture.
+
+This module imports nothing of clawlike (the kernel machinery in
+:mod:`clawlike.jit` calls it), and nothing beyond NumPy and the standard library.
+
+Examples
+--------
+>>> import numpy as np
+>>> argument_code(np.zeros((3, 4), order="F"))
+'f8/2/F/w'
+>>> argument_code(2.5), argument_code(True), argument_code(3)
+('f8', 'b1', 'i8')
+"""
+
+from __future__ import annotations
+
+import importlib.machinery
+import importlib.util
+import json
+import os
+import sys
+import threading
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["AheadKernel", "LIBRARY_FORMAT", "argument_code", "call_codes", "environment_key",
+           "in_use", "kernel_name", "load_seconds", "lookup", "library_directory", "reset"]
+
+#: Bumped when the manifest's layout changes (an older library is then ignored).
+LIBRARY_FORMAT = 1
+#: Setting this variable to 0 makes every run use Numba even where a library exists.
+SWITCH = "CLAWLIKE_AHEAD"
+
+_LOCK = threading.Lock()
+_STATE: dict[str, Any] = {"loaded": False, "kernels": {}, "seconds": 0.0}
+
+
+def library_directory(kernel_cache: Path) -> Path:
+    """Where the library of the kernel cache ``kernel_cache`` lives."""
+    return kernel_cache / "ahead"
+
+
+def kernel_name(function: Callable) -> str:
+    """``module:qualname`` of a kernel's Python function (the manifest's key)."""
+    return f"{function.__module__}:{function.__qualname__}"
+
+
+def argument_code(value: Any) -> str | None:
+    """The code of one argument's Numba type, as ``numba.typeof`` would type it.
+
+    Parameters
+    ----------
+    value : object
+        An argument of a kernel call.
+
+    Returns
+    -------
+    str or None
+        ``f8``, ``i8``, ``b1`` for a Python or NumPy float, int or bool; for an
+        array ``dtype/ndim/layout/w`` (``r`` if read-only), the layout ``C`` when
+        C-contiguous, else ``F`` when Fortran-contiguous, else ``A``, and a ``u``
+        appended when unaligned; None for anything else (the call goes to Numba).
+    """
+    if isinstance(value, np.ndarray):
+        flags = value.flags
+        layout = "C" if flags.c_contiguous else "F" if flags.f_contiguous else "A"
+        code = f"{value.dtype.str[1:]}/{value.ndim}/{layout}/{'w' if flags.writeable else 'r'}"
+        if value.dtype.byteorder not in "=|":
+            return None  # Numba does not take non-native byte order
+        return code if flags.aligned else code + "u"
+    if isinstance(value, bool | np.bool_):
+        return "b1"
+    if isinstance(value, int):
+        return "i8" if -(2**63) <= value < 2**63 else None
+    if isinstance(value, float | np.floating | np.integer):
+        return value.dtype.str[1:] if isinstance(value, np.generic) else "f8"
+    return None
+
+
+def call_codes(args: tuple) -> tuple[str | None, ...]:
+    """The codes of a call's arguments (:func:`argument_code` of each)."""
+    return tuple(argument_code(value) for value in args)
+
+
+class AheadKernel:
+    """A kernel's compiled-ahead entry points, chosen by the types of each call.
+
+    Parameters
+    ----------
+    name : str
+        ``module:qualname`` of the kernel.
+    entries : dict
+        Entry point (a function of an extension module) by the tuple of
+        argument codes it was compiled for.
+    fallback : callable
+        Called with the arguments when no entry fits (the Numba path).
+    """
+
+    __slots__ = ("name", "entries", "fallback")
+
+    def __init__(self, name: str, entries: dict[tuple[str, ...], Callable],
+                 fallback: Callable[..., Any]):
+        self.name = name
+        self.entries = entries
+        self.fallback = fallback
+
+    def __call__(self, *args: Any) -> Any:
+        entry = self.entries.get(call_codes(args))
+        if entry is None:
+            return self.fallback(*args)
+        return entry(*args)
+
+    def __repr__(self) -> str:
+        return f"<clawlike kernel {self.name} (compiled ahead, {len(self.entries)} signatures)>"
+
+
+def environment_key() -> dict[str, str]:
+    """What a library must have been built for: Python, NumPy, Numba and the platform."""
+    return {"python": sys.version, "numpy": np.__version__, "numba": _numba_version(),
+            "platform": sys.platform, "machine": os.uname().machine if hasattr(os, "uname")
+            else ""}
+
+
+def _numba_version() -> str:
+    """The installed Numba's version, read from its metadata (Numba is not imported)."""
+    from importlib import metadata
+
+    try:
+        return metadata.version("numba")
+    except metadata.PackageNotFoundError:
+        return ""
+
+
+def lookup(name: str, kernel_cache: Callable[[], Path | None],
+           ) -> dict[tuple[str, ...], Callable] | None:
+    """The library's entry points of kernel ``name``, or None (no library, or not in it).
+
+    Parameters
+    ----------
+    name : str
+        ``module:qualname`` of the kernel.
+    kernel_cache : callable
+        Returns the kernel cache directory (None: none); called once per process,
+        at the first lookup, when the library is read. Its load time is counted by
+        :func:`load_seconds`.
+    """
+    if os.environ.get(SWITCH, "1") == "0":
+        return None
+    with _LOCK:
+        if not _STATE["loaded"]:
+            start = time.perf_counter()
+            directory = kernel_cache()
+            _STATE["kernels"] = {} if directory is None else _load(library_directory(directory))
+            _STATE["loaded"] = True
+            _STATE["seconds"] += time.perf_counter() - start
+    return _STATE["kernels"].get(name)
+
+
+def in_use(kernel_cache: Callable[[], Path | None]) -> bool:
+    """Whether a library is read by this process (see :func:`lookup`) and holds kernels."""
+    lookup("", kernel_cache)
+    return bool(_STATE["kernels"]) and os.environ.get(SWITCH, "1") != "0"
+
+
+def load_seconds() -> float:
+    """Seconds this process spent reading the library (counted as compile time)."""
+    return _STATE["seconds"]
+
+
+def reset() -> None:
+    """Forget the library read by this process (a later lookup reads it again)."""
+    with _LOCK:
+        _STATE.update(loaded=False, kernels={})
+
+
+def _load(directory: Path) -> dict[str, dict[tuple[str, ...], Callable]]:
+    """Entry points by kernel name, from ``directory/manifest.json``; {} if unusable."""
+    try:
+        manifest = json.loads((directory / "manifest.json").read_text())
+    except (OSError, ValueError):
+        return {}
+    if manifest.get("format") != LIBRARY_FORMAT or manifest.get("environment") != environment_key():
+        return {}
+    modules = {}
+    for module_name, file_name in manifest["modules"].items():
+        module = _import_extension(module_name, directory / file_name)
+        if module is None:
+            return {}
+        modules[module_name] = module
+    kernels: dict[str, dict[tuple[str, ...], Callable]] = {}
+    for name, entries in manifest["kernels"].items():
+        kernels[name] = {tuple(entry["codes"]): getattr(modules[entry["module"]], entry["symbol"])
+                         for entry in entries}
+    return kernels
+
+
+def _import_extension(module_name: str, path: Path):
+    """Import the extension module at ``path``; None if it cannot be loaded."""
+    if module_name in sys.modules:
+        return sys.modules[module_name]
+    loader = importlib.machinery.ExtensionFileLoader(module_name, str(path))
+    spec = importlib.util.spec_from_file_location(module_name, path, loader=loader)
+    if spec is None:
+        return None
+    try:
+        module = importlib.util.module_from_spec(spec)
+        loader.exec_module(module)
+    except (ImportError, OSError):
+        return None
+    sys.modules[module_name] = module
+    return module

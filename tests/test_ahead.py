@@ -1,0 +1,188 @@
+"""Kernels compiled ahead of time (``clawlike ahead``, issue #11).
+
+A library built for the dam break lets its run start without importing Numba,
+with the numbers of the Numba run (the same Python functions compiled for the
+same types); anything the library cannot take goes to Numba. Each check runs in
+a fresh interpreter, since what a process has imported is the point. The
+library goes to a temporary ``CLAWLIKE_CACHE_DIR``; Numba's own cache stays the
+suite's (``NUMBA_CACHE_DIR``), so the build only loads the kernels it sees.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+import xarray as xr
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from clawlike.ahead.library import argument_code
+from clawlike.exact import dam_break
+from clawlike.jit import kernel_cache_directory
+
+CLAWLIKE = [sys.executable, "-m", "clawlike.cli"]
+
+
+@pytest.fixture(scope="module")
+def library_env(tmp_path_factory):
+    """Environment whose kernel cache holds a library built for the dam break."""
+    env = dict(os.environ, CLAWLIKE_CACHE_DIR=str(tmp_path_factory.mktemp("cache")),
+               NUMBA_CACHE_DIR=str(kernel_cache_directory()), CLAWLIKE_QUIET_COMPILE="1")
+    env.pop("CLAWLIKE_AHEAD", None)
+    built = subprocess.run([*CLAWLIKE, "ahead", "dam-break"], env=env, capture_output=True,
+                           text=True, timeout=600)
+    assert built.returncode == 0, built.stderr
+    assert "signatures of" in built.stdout, built.stdout
+    return env
+
+
+def _run_dam_break(env, path, extra_env=None, after=""):
+    """Run ``clawlike run dam-break -o path`` in a fresh interpreter; what it imported."""
+    script = textwrap.dedent(f"""
+        import sys
+        from clawlike.cli import main
+        status = main(["run", "dam-break", "-o", {str(path)!r}, "--quiet"])
+        {after}
+        print("numba imported" if "numba" in sys.modules else "no numba")
+        sys.exit(status)
+    """)
+    done = subprocess.run([sys.executable, "-c", script], env={**env, **(extra_env or {})},
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    return done.stdout
+
+
+def test_a_run_the_library_holds_does_not_import_numba(library_env, tmp_path):
+    assert "no numba" in _run_dam_break(library_env, tmp_path / "ahead.nc")
+    assert "numba imported" in _run_dam_break(library_env, tmp_path / "numba.nc",
+                                              {"CLAWLIKE_AHEAD": "0"})
+
+
+@pytest.mark.validation
+def test_the_library_gives_numbas_numbers_and_stokers_solution(library_env, tmp_path):
+    """Bitwise the Numba run (same functions, same types), and within the first-order
+    error of Stoker's exact solution: tests/test_numerics.py pins the Roe dam break's
+    relative L1 error of h at 1.80e-4 on 1600 cells, converging at first order, so at
+    the default 400 cells it is about 7.2e-4; the bound is 1e-3."""
+    _run_dam_break(library_env, tmp_path / "ahead.nc")
+    _run_dam_break(library_env, tmp_path / "numba.nc", {"CLAWLIKE_AHEAD": "0"})
+    with xr.open_dataset(tmp_path / "ahead.nc") as ahead, \
+            xr.open_dataset(tmp_path / "numba.nc") as numba:
+        for name in ("h", "hu", "steady_residual"):
+            np.testing.assert_array_equal(ahead[name].values, numba[name].values)
+    with xr.open_dataset(tmp_path / "ahead.nc", decode_times=False) as ahead:
+        final = ahead.isel(time=-1)
+        x, t = final["x"].values, float(final["time"])
+        exact = dam_break(x, t, 3.0, 1.0, 1.0)[0]
+        error = np.abs(final["h"].values - exact).sum() / np.abs(exact).sum()
+    assert t == 2.0
+    assert error <= 1e-3, error
+
+
+def test_a_call_of_other_types_goes_to_numba(library_env, tmp_path):
+    """max_rate is in the library for (F-ordered, C-ordered, float); called with two
+    C-ordered arrays it is compiled by Numba, with max |now - before| / dt as answer."""
+    after = textwrap.dedent("""
+        import numpy as np
+        from clawlike.timeloop import steady
+        assert "numba" not in sys.modules
+        now = np.array([[1.0, 4.0], [2.0, 0.5]]); before = np.zeros((2, 2))
+        print("rate", steady.max_rate(now, before, 2.0))
+    """).replace("\n", "\n        ")
+    out = _run_dam_break(library_env, tmp_path / "a.nc", after=after)
+    assert "rate 2.0" in out and "numba imported" in out
+
+
+def test_a_library_for_another_numba_is_ignored(library_env, tmp_path):
+    status = subprocess.run([*CLAWLIKE, "ahead", "--status"], env=library_env,
+                            capture_output=True, text=True, check=True).stdout
+    directory = status.split(":")[0]
+    manifest_path = os.path.join(directory, "manifest.json")
+    manifest = json.loads(open(manifest_path).read())
+    stale = dict(manifest, environment={**manifest["environment"], "numba": "0.0"})
+    other = tmp_path / "cache"
+    # the same library under another cache root, its manifest claiming another Numba
+    env = dict(library_env, CLAWLIKE_CACHE_DIR=str(other))
+    key_dir = subprocess.run([sys.executable, "-c", "from clawlike.jit import "
+                              "kernel_cache_directory as k; print(k())"], env=env,
+                             capture_output=True, text=True, check=True).stdout.strip()
+    target = os.path.join(key_dir, "ahead")
+    os.makedirs(target)
+    for name in os.listdir(directory):
+        if name != "manifest.json":
+            os.link(os.path.join(directory, name), os.path.join(target, name))
+    with open(os.path.join(target, "manifest.json"), "w") as handle:
+        json.dump(stale, handle)
+    assert "stale" in subprocess.run([*CLAWLIKE, "ahead", "--status"], env=env,
+                                     capture_output=True, text=True, check=True).stdout
+    assert "numba imported" in _run_dam_break(env, tmp_path / "a.nc")
+
+
+def test_the_command_needs_a_problem_and_removes_its_library(library_env, tmp_path):
+    env = dict(library_env, CLAWLIKE_CACHE_DIR=str(tmp_path))
+    done = subprocess.run([*CLAWLIKE, "ahead"], env=env, capture_output=True, text=True)
+    assert done.returncode == 2 and "name the problems" in done.stderr
+    done = subprocess.run([*CLAWLIKE, "ahead", "no-such-problem"], env=env,
+                          capture_output=True, text=True)
+    assert done.returncode == 2 and "unknown problem" in done.stderr
+    removed = subprocess.run([*CLAWLIKE, "ahead", "--remove"], env=env, capture_output=True,
+                             text=True, check=True).stdout
+    assert "removed" in removed
+    assert "no library" in subprocess.run([*CLAWLIKE, "ahead", "--status"], env=env,
+                                          capture_output=True, text=True, check=True).stdout
+
+
+# -- argument codes against Numba's own typing ----------------------------------------------
+_dtypes = st.sampled_from([np.float64, np.float32, np.int64, np.int32, np.bool_])
+
+
+@st.composite
+def _arrays(draw):
+    shape = tuple(draw(st.lists(st.integers(1, 4), min_size=1, max_size=3)))
+    array = np.zeros(shape, dtype=draw(_dtypes), order=draw(st.sampled_from("CF")))
+    if draw(st.booleans()) and array.ndim > 0 and array.shape[-1] > 1:
+        array = array[..., ::2]
+    if draw(st.booleans()):
+        array.flags.writeable = False
+    return array
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.one_of(_arrays(), st.floats(allow_nan=False), st.integers(-2**62, 2**62),
+                 st.booleans(), st.builds(np.float64, st.floats(allow_nan=False)),
+                 st.builds(np.int32, st.integers(-100, 100))))
+def test_argument_codes_are_numbas_types(value):
+    """What the library keys a call by is the code of the type ``numba.typeof`` gives
+    (the reference: the types Numba compiles for)."""
+    import numba
+
+    from clawlike.ahead.build import type_code
+
+    assert argument_code(value) == type_code(numba.typeof(value))
+
+
+@pytest.mark.parametrize("problem, values", [
+    ("acoustics", []),  # the Python step, kernels the library lacks: Numba when called
+    ("sedimenting-collapse", ["--set", "t_final=0.05"]),  # sources: the compiled step driver
+])
+def test_runs_the_library_lacks_run_by_numba(library_env, tmp_path, problem, values):
+    """With a library in the cache, a run it cannot serve gives the numbers it gives
+    without one (bitwise; the library only chooses where the compiled code comes from)."""
+    outputs = []
+    for switch in ("1", "0"):
+        path = tmp_path / f"{switch}.nc"
+        subprocess.run([*CLAWLIKE, "run", problem, *values, "-o", str(path), "--quiet"],
+                       env=dict(library_env, CLAWLIKE_AHEAD=switch), check=True,
+                       capture_output=True, timeout=600)
+        with xr.open_dataset(path, decode_times=False) as ds:
+            outputs.append({name: ds[name].values for name in ds.data_vars
+                            if ds[name].dtype.kind == "f" and "time" in ds[name].dims})
+    assert outputs[0].keys() == outputs[1].keys() and outputs[0]
+    for name in outputs[0]:
+        np.testing.assert_array_equal(outputs[0][name], outputs[1][name], err_msg=name)

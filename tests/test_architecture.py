@@ -269,3 +269,18 @@ def test_modules_and_functions_stay_short():
 def test_the_length_check_can_fail():
     tree = ast.parse("def f():\n    '''doc'''\n" + "    x = 1\n" * 61)
     assert _code_lines(tree.body[0]) == 61 > MAX_FUNCTION_LINES
+
+
+def test_every_package_is_installed():
+    """pyproject.toml lists every package folder (a folder left out is missing from a
+    non-editable install: `clawlike.cli` once was, so `pip install .` had no command line)."""
+    import tomllib
+
+    listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+                 ["packages"])
+    found = set()
+    for folder, package in PACKAGES.items():
+        for init in (ROOT / folder).rglob("__init__.py"):
+            parts = init.parent.relative_to(ROOT / folder).parts
+            found.add(".".join((package, *parts)))
+    assert found == listed, (sorted(found - listed), sorted(listed - found))

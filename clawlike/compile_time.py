@@ -76,7 +76,18 @@ def install() -> None:
 
     if not library_in_use():
         import_numba()  # first, so that Numba's BLAS probe stays lazy
-    when_numba_imported(_count_numba_calls)
+        when_numba_imported(_count_numba_calls)
+        return
+    when_numba_imported(_count_import_and_calls)  # a call the library cannot take
+
+
+def _count_import_and_calls(numba) -> None:
+    """Where a library served a run until a call it could not take: Numba's import then
+    happened inside the run and is counted as compile time too."""
+    from clawlike.jit import numba_import_seconds
+
+    _STATE["seconds"] += numba_import_seconds()
+    _count_numba_calls(numba)
 
 
 def _count_numba_calls(numba) -> None:

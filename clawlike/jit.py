@@ -44,7 +44,7 @@ from pathlib import Path
 from typing import Any
 
 __all__ = ["LazyKernel", "all_kernels", "callable_kernel", "compile_all", "import_numba",
-           "library_in_use",
+           "library_in_use", "numba_import_seconds",
            "kernel_cache_directory", "njit", "source_key", "use_source_keyed_cache",
            "when_numba_imported"]
 
@@ -53,8 +53,7 @@ _PENDING: list[LazyKernel] = []
 _ALL: list[LazyKernel] = []
 #: Called once with the module when :func:`import_numba` first runs.
 _NUMBA_HOOKS: list[Callable[[Any], None]] = []
-_NUMBA_STATE = {"imported": False}
-_UNSET = object()
+_NUMBA_STATE = {"imported": False, "import_seconds": 0.0}
 _LOCK = threading.RLock()
 #: Modules whose globals are searched for placeholders (clawlike and its plugins' names).
 MODULE_PREFIXES = ("clawlike",)
@@ -75,7 +74,8 @@ class LazyKernel:
         self.py_func = function
         self.options = options
         self.dispatcher: Any = None
-        self._ahead: Any = _UNSET
+        self._ahead: Any = None
+        self._ahead_resolved = False
         self.__name__ = function.__name__
         self.__qualname__ = function.__qualname__
         self.__module__ = function.__module__
@@ -93,12 +93,14 @@ class LazyKernel:
     def ahead(self):
         """The kernel compiled ahead of time (:class:`~clawlike.ahead.library.AheadKernel`),
         or None where no library holds it."""
-        if self._ahead is _UNSET:
+        if not self._ahead_resolved:
             from clawlike.ahead.library import AheadKernel, kernel_name, lookup
 
             name = kernel_name(self.py_func)
             entries = lookup(name, kernel_cache_directory)
-            self._ahead = None if entries is None else AheadKernel(name, entries, self._by_numba)
+            self._ahead = None if entries is None else AheadKernel(name, entries, self._by_numba,
+                                                                   self.py_func)
+            self._ahead_resolved = True
         return self._ahead
 
     def _by_numba(self, *args: Any) -> Any:
@@ -107,7 +109,8 @@ class LazyKernel:
         return self.dispatcher(*args)
 
     def __getattr__(self, name: str) -> Any:  # signatures, inspect_types, ...
-        if name.startswith("__") or name in ("py_func", "options", "dispatcher", "_ahead"):
+        if name.startswith("__") or name in ("py_func", "options", "dispatcher", "_ahead",
+                                                       "_ahead_resolved"):
             raise AttributeError(name)
         if self.dispatcher is None:
             compile_all()
@@ -181,6 +184,11 @@ def all_kernels() -> list[LazyKernel]:
         return list(_ALL)
 
 
+def numba_import_seconds() -> float:
+    """How long this process's first :func:`import_numba` took [s] (0 before it)."""
+    return _NUMBA_STATE["import_seconds"]
+
+
 def when_numba_imported(hook: Callable[[Any], None]) -> None:
     """Call ``hook(numba)`` when :func:`import_numba` first runs (now, if it has)."""
     with _LOCK:
@@ -223,6 +231,9 @@ def import_numba():
     is unchanged. With a Numba whose ``numba.np.linalg`` lacks these names,
     nothing is changed.
     """
+    import time
+
+    start = time.perf_counter()
     import numba
 
     if "numba.np.arraymath" not in sys.modules:
@@ -230,6 +241,8 @@ def import_numba():
     use_source_keyed_cache(numba.config)
     with _LOCK:
         hooks = list(_NUMBA_HOOKS) if not _NUMBA_STATE["imported"] else []
+        if not _NUMBA_STATE["imported"]:
+            _NUMBA_STATE["import_seconds"] = time.perf_counter() - start
         _NUMBA_STATE["imported"] = True
         _NUMBA_HOOKS.clear()
     for hook in hooks:

@@ -131,9 +131,16 @@ def test_the_command_needs_a_problem_and_removes_its_library(library_env, tmp_pa
     done = subprocess.run([*CLAWLIKE, "ahead", "no-such-problem"], env=env,
                           capture_output=True, text=True)
     assert done.returncode == 2 and "unknown problem" in done.stderr
-    removed = subprocess.run([*CLAWLIKE, "ahead", "--remove"], env=env, capture_output=True,
-                             text=True, check=True).stdout
-    assert "removed" in removed
+    def remove():
+        return subprocess.run([*CLAWLIKE, "ahead", "--remove"], env=env, capture_output=True,
+                              text=True, check=True).stdout
+
+    assert "no library" in remove()
+    key_dir = subprocess.run([sys.executable, "-c", "from clawlike.jit import "
+                              "kernel_cache_directory as k; print(k())"], env=env,
+                             capture_output=True, text=True, check=True).stdout.strip()
+    os.makedirs(os.path.join(key_dir, "ahead"))
+    assert "removed" in remove() and not os.path.exists(os.path.join(key_dir, "ahead"))
     assert "no library" in subprocess.run([*CLAWLIKE, "ahead", "--status"], env=env,
                                           capture_output=True, text=True, check=True).stdout
 
@@ -167,6 +174,43 @@ def test_argument_codes_are_numbas_types(value):
     assert argument_code(value) == type_code(numba.typeof(value))
 
 
+def test_a_run_with_sources_keeps_the_compiled_step_driver(library_env):
+    """The library holds the dam break's fill_pair, which a run with sources also uses: the
+    run must still take the compiled step driver (found by the kernels' Python functions)."""
+    script = textwrap.dedent("""
+        import clawlike
+        sim = clawlike.simulation("mangeney", nx=200, t_final=0.2)
+        sim.run()
+        print(type(sim._compiled_stepper).__name__)
+    """)
+    done = subprocess.run([sys.executable, "-c", script], env=library_env, capture_output=True,
+                          text=True, check=True, timeout=600)
+    assert done.stdout.strip() == "CompiledStepper", done.stdout
+
+
+def test_timings_count_the_library_and_numbas_import(library_env, tmp_path):
+    """A served run's compile_time_s is the library's read (> 0); a run the library serves
+    only in part counts Numba's import (about 0.3 s) as compile time, not as run time."""
+    script = textwrap.dedent("""
+        import json, clawlike
+        served = clawlike.run("dam-break").summary
+        print(json.dumps([served["compile_time_s"], served["wall_time_s"]]))
+    """)
+    out = subprocess.run([sys.executable, "-c", script], env=library_env, capture_output=True,
+                         text=True, check=True).stdout
+    compile_s, wall_s = json.loads(out)
+    assert compile_s > 0.0
+    script = script.replace('"dam-break"', '"dam-break", solver="hlle"')
+    out = subprocess.run([sys.executable, "-c", script], env=library_env, capture_output=True,
+                         text=True, check=True).stdout
+    compile_s, wall_s = json.loads(out)
+    served_wall = subprocess.run(
+        [sys.executable, "-c", script.replace(', solver="hlle"', "")], env=library_env,
+        capture_output=True, text=True, check=True).stdout
+    assert wall_s < compile_s  # the import and the cache loads are not in the run's time
+    assert json.loads(served_wall)[1] < compile_s
+
+
 @pytest.mark.parametrize("problem, values", [
     ("acoustics", []),  # the Python step, kernels the library lacks: Numba when called
     ("sedimenting-collapse", ["--set", "t_final=0.05"]),  # sources: the compiled step driver
@@ -186,3 +230,19 @@ def test_runs_the_library_lacks_run_by_numba(library_env, tmp_path, problem, val
     assert outputs[0].keys() == outputs[1].keys() and outputs[0]
     for name in outputs[0]:
         np.testing.assert_array_equal(outputs[0][name], outputs[1][name], err_msg=name)
+
+
+def test_kernels_of_a_problem_file_are_left_to_numba(tmp_path):
+    """The library is keyed by clawlike's sources, so a problem file's kernel (which may be
+    edited later without changing that key) is never exported."""
+    from clawlike.ahead.build import exports_of
+    from clawlike.jit import njit
+
+    @njit(cache=False)
+    def user_kernel(x):
+        return x + 1.0
+
+    user_kernel.py_func.__module__ = "clawlike_scene_0123"
+    user_kernel(1.0)
+    exports, skipped = exports_of([user_kernel])
+    assert exports == [] and any("not a clawlike kernel" in line for line in skipped)

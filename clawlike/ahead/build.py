@@ -16,8 +16,10 @@ Notes
 ``pycc`` compiles the same Python function (``LazyKernel.py_func``) with the
 same type signature Numba's just-in-time compile used, the callees resolved
 from the same module globals, and the kernel's ``error_model``; the code is
-generated for a generic CPU of this architecture, so that the library stays
-valid if the cache moves to another machine of the same kind. Kernels with
+generated for this machine's CPU (as Numba's is), and the manifest's ``cpu`` key
+(a hash of ``/proc/cpuinfo``'s model and flags) makes the library unused on
+another (a generic CPU where that cannot be read). Only the kernels of the
+clawlike packages are exported: the library is keyed by their sources. Kernels with
 options the export cannot reproduce (anything besides ``cache``,
 ``error_model``, ``inline`` and ``boundscheck``), and signatures with types
 other than arrays, booleans, integers and floats, are left to Numba.
@@ -46,7 +48,14 @@ from clawlike.ahead.library import (
     reset,
 )
 from clawlike.errors import ClawlikeInputError
-from clawlike.jit import LazyKernel, all_kernels, compile_all, import_numba, kernel_cache_directory
+from clawlike.jit import (
+    KERNEL_PACKAGES,
+    LazyKernel,
+    all_kernels,
+    compile_all,
+    import_numba,
+    kernel_cache_directory,
+)
 
 __all__ = ["BuildReport", "Export", "build_library", "exports_of", "type_code"]
 
@@ -134,6 +143,12 @@ def exports_of(kernels: Iterable[LazyKernel]) -> tuple[list[Export], list[str]]:
         if kernel.dispatcher is None or not kernel.dispatcher.signatures:
             continue
         name = kernel_name(kernel.py_func)
+        if not kernel.py_func.__module__.startswith(tuple(f"{package}." for package in
+                                                          KERNEL_PACKAGES)):
+            # the library is keyed by the clawlike sources only: a kernel of a problem file
+            # or a plugin, edited later, would keep its old code
+            skipped.append(f"{name}: not a clawlike kernel")
+            continue
         extra = set(kernel.options) - REPRODUCIBLE_OPTIONS
         if extra or kernel.options.get("boundscheck"):
             skipped.append(f"{name}: options {sorted(extra) or ['boundscheck']}")
@@ -223,14 +238,19 @@ def _run_at_defaults(name: str):
 
 
 def _require_pycc() -> None:
+    """Numba's pycc, setuptools and a working C compiler, or a ClawlikeInputError."""
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             import numba.pycc  # noqa: F401
             import setuptools  # noqa: F401
+            from numba.pycc.platform import external_compiler_works
     except ImportError as error:
         raise ClawlikeInputError(f"building kernels ahead of time needs Numba's pycc and "
                                  f"setuptools: {error}") from None
+    if not external_compiler_works():
+        raise ClawlikeInputError("building kernels ahead of time needs a working C compiler "
+                                 "(cc, or the one CC names)")
 
 
 def _compile_modules(exports: list[Export], scratch: Path, prefix: str,
@@ -252,9 +272,13 @@ def _compile_modules(exports: list[Export], scratch: Path, prefix: str,
             compiler.export(symbol, export.signature)(export.kernel.py_func)
             manifest["kernels"].setdefault(kernel_name(export.kernel.py_func), []).append(
                 {"module": module_name, "symbol": symbol, "codes": list(export.codes)})
+        if environment_key()["cpu"]:
+            compiler.target_cpu = "host"  # the manifest's cpu key confines it to this CPU
         with _pycc_error_model(model), contextlib.redirect_stdout(sys.stderr):
             compiler.compile()
-        manifest["modules"][module_name] = next(scratch.glob(f"{module_name}.*")).name
+        path = next(scratch.glob(f"{module_name}.*"))
+        manifest["modules"][module_name] = {
+            "file": path.name, "sha256": hashlib.sha256(path.read_bytes()).hexdigest()}
     return manifest
 
 
@@ -278,10 +302,22 @@ def _pycc_error_model(model: str):
 
 
 def _replace_directory(source: Path, target: Path) -> None:
-    """Move ``source``'s files to ``target``, the manifest last (readers check it first)."""
-    if target.exists():
-        shutil.rmtree(target)
-    target.mkdir(parents=True)
-    for path in sorted(source.iterdir(), key=lambda path: path.name == "manifest.json"):
-        if path.is_file():
-            shutil.move(str(path), target / path.name)
+    """Put ``source``'s files at ``target`` by renames (the old library moved aside first,
+    then removed): a reader sees the old library, none, or the new one, never a mix."""
+    import os
+
+    built = target.with_name(f"{target.name}-new-{os.getpid()}")
+    shutil.copytree(source, built)
+    old = target.with_name(f"{target.name}-old-{os.getpid()}")
+    with contextlib.suppress(FileNotFoundError):
+        os.rename(target, old)
+    for _ in range(3):  # another build's library put there in between: this one replaces it
+        try:
+            os.rename(built, target)
+            break
+        except OSError:
+            with contextlib.suppress(FileNotFoundError):
+                os.rename(target, old.with_name(f"{old.name}-{time.time_ns()}"))
+    shutil.rmtree(built, ignore_errors=True)
+    for stale in target.parent.glob(f"{target.name}-old-*"):
+        shutil.rmtree(stale, ignore_errors=True)

@@ -1,7 +1,7 @@
 """``clawlike ahead``: compile the kernels of some runs ahead of time.
 
     clawlike ahead dam-break            # build for the dam break at its defaults
-    clawlike ahead dam-break mangeney-slope
+    clawlike ahead dam-break shallow-riemann sod
     clawlike ahead --status             # what the library holds, if anything
     clawlike ahead --remove
 
@@ -27,7 +27,8 @@ def add_parser(subparsers, name: str) -> None:
                     "kernel it called, for the types it called them with, into a library "
                     "in the kernel cache. Later runs whose kernel calls the library can all "
                     "take start without importing Numba (about 0.4 s sooner); other runs use "
-                    "Numba as before. Needs a C compiler and setuptools.")
+                    "Numba as before. A build replaces the library: name every problem "
+                    "it should serve. Needs a C compiler and setuptools.")
     p.add_argument("problems", nargs="*", metavar="PROBLEM", help="problems to build for")
     p.add_argument("--status", action="store_true", help="show what the library holds")
     p.add_argument("--remove", action="store_true", help="delete the library")
@@ -46,9 +47,14 @@ def cmd_ahead(args) -> int:
     if args.status or args.remove:
         if args.problems:
             raise ClawlikeInputError("--status and --remove take no PROBLEM")
+        if args.status and args.remove:
+            raise ClawlikeInputError("--status or --remove, not both")
         if args.remove:
-            shutil.rmtree(directory, ignore_errors=True)
-            print(f"removed {directory}")
+            if directory.exists():
+                shutil.rmtree(directory, ignore_errors=True)
+                print(f"removed {directory}")
+            else:
+                print(f"no library at {directory}")
             return 0
         return _print_status(directory)
     from clawlike.ahead.build import build_library

@@ -39,8 +39,9 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["AheadKernel", "LIBRARY_FORMAT", "argument_code", "call_codes", "environment_key",
-           "in_use", "kernel_name", "load_seconds", "lookup", "library_directory", "reset"]
+__all__ = ["AheadKernel", "LIBRARY_FORMAT", "argument_code", "call_codes", "cpu_identity",
+           "enabled", "environment_key", "in_use", "kernel_name", "load_seconds", "lookup",
+           "library_directory", "reset"]
 
 #: Bumped when the manifest's layout changes (an older library is then ignored).
 LIBRARY_FORMAT = 1
@@ -110,15 +111,18 @@ class AheadKernel:
         argument codes it was compiled for.
     fallback : callable
         Called with the arguments when no entry fits (the Numba path).
+    py_func : callable
+        The kernel's Python function (by which the compiled step driver imports it).
     """
 
-    __slots__ = ("name", "entries", "fallback")
+    __slots__ = ("name", "entries", "fallback", "py_func")
 
     def __init__(self, name: str, entries: dict[tuple[str, ...], Callable],
-                 fallback: Callable[..., Any]):
+                 fallback: Callable[..., Any], py_func: Callable | None = None):
         self.name = name
         self.entries = entries
         self.fallback = fallback
+        self.py_func = py_func
 
     def __call__(self, *args: Any) -> Any:
         entry = self.entries.get(call_codes(args))
@@ -134,7 +138,23 @@ def environment_key() -> dict[str, str]:
     """What a library must have been built for: Python, NumPy, Numba and the platform."""
     return {"python": sys.version, "numpy": np.__version__, "numba": _numba_version(),
             "platform": sys.platform, "machine": os.uname().machine if hasattr(os, "uname")
-            else ""}
+            else "", "cpu": cpu_identity()}
+
+
+def cpu_identity() -> str:
+    """A hash of this CPU's model and instruction-set flags (``/proc/cpuinfo``), or "" where
+    they cannot be read (the library is then built for a generic CPU)."""
+    import hashlib
+
+    try:
+        text = Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return ""
+    wanted = [line.split(":", 1)[1].strip() for line in text.splitlines()
+              if line.split(":")[0].strip() in ("model name", "flags", "Features", "CPU part")]
+    if not wanted:
+        return ""
+    return hashlib.sha1("\n".join(sorted(set(wanted))).encode()).hexdigest()[:16]
 
 
 def _numba_version() -> str:
@@ -160,7 +180,7 @@ def lookup(name: str, kernel_cache: Callable[[], Path | None],
         at the first lookup, when the library is read. Its load time is counted by
         :func:`load_seconds`.
     """
-    if os.environ.get(SWITCH, "1") == "0":
+    if not enabled():
         return None
     with _LOCK:
         if not _STATE["loaded"]:
@@ -172,10 +192,22 @@ def lookup(name: str, kernel_cache: Callable[[], Path | None],
     return _STATE["kernels"].get(name)
 
 
+#: Numba settings under which compiled code must behave otherwise (the library is then unused).
+NUMBA_DEBUG_SWITCHES = ("NUMBA_DISABLE_JIT", "NUMBA_BOUNDSCHECK", "NUMBA_DEBUGINFO",
+                        "NUMBA_OPT", "NUMBA_FULL_TRACEBACKS")
+
+
+def enabled() -> bool:
+    """False under ``CLAWLIKE_AHEAD=0`` (or off, false, no) or a Numba debugging switch."""
+    if os.environ.get(SWITCH, "1").strip().lower() in ("0", "off", "false", "no"):
+        return False
+    return not any(os.environ.get(name) for name in NUMBA_DEBUG_SWITCHES)
+
+
 def in_use(kernel_cache: Callable[[], Path | None]) -> bool:
     """Whether a library is read by this process (see :func:`lookup`) and holds kernels."""
     lookup("", kernel_cache)
-    return bool(_STATE["kernels"]) and os.environ.get(SWITCH, "1") != "0"
+    return bool(_STATE["kernels"]) and enabled()
 
 
 def load_seconds() -> float:
@@ -190,24 +222,34 @@ def reset() -> None:
 
 
 def _load(directory: Path) -> dict[str, dict[tuple[str, ...], Callable]]:
-    """Entry points by kernel name, from ``directory/manifest.json``; {} if unusable."""
+    """Entry points by kernel name, from ``directory/manifest.json``; {} if unusable
+    (missing, damaged, or built for another environment: the kernels then go to Numba)."""
     try:
         manifest = json.loads((directory / "manifest.json").read_text())
-    except (OSError, ValueError):
-        return {}
-    if manifest.get("format") != LIBRARY_FORMAT or manifest.get("environment") != environment_key():
-        return {}
-    modules = {}
-    for module_name, file_name in manifest["modules"].items():
-        module = _import_extension(module_name, directory / file_name)
-        if module is None:
+        if manifest.get("format") != LIBRARY_FORMAT or \
+                manifest.get("environment") != environment_key():
             return {}
-        modules[module_name] = module
-    kernels: dict[str, dict[tuple[str, ...], Callable]] = {}
-    for name, entries in manifest["kernels"].items():
-        kernels[name] = {tuple(entry["codes"]): getattr(modules[entry["module"]], entry["symbol"])
-                         for entry in entries}
-    return kernels
+        modules = {}
+        for module_name, described in manifest["modules"].items():
+            path = directory / described["file"]
+            if _digest(path) != described["sha256"]:
+                return {}  # a truncated or replaced module (loading one can crash)
+            module = _import_extension(module_name, path)
+            if module is None:
+                return {}
+            modules[module_name] = module
+        return {name: {tuple(entry["codes"]): getattr(modules[entry["module"]], entry["symbol"])
+                       for entry in entries}
+                for name, entries in manifest["kernels"].items()}
+    except (OSError, ValueError, TypeError, KeyError, AttributeError):
+        return {}
+
+
+def _digest(path: Path) -> str:
+    """sha256 of a file [hex]."""
+    import hashlib
+
+    return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 def _import_extension(module_name: str, path: Path):

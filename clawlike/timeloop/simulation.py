@@ -93,9 +93,9 @@ class Simulation(RunLoop):
                  riemann_solver: RiemannSolver | None = None, active_window: bool = True):
         self.problem = problem
         self.settings = settings
-        if settings.kernel == "compiled":
-            install_compile_clock()
         self._compile_clock = CompileClock()  # kernels compiled or loaded from here on
+        if settings.kernel == "compiled":
+            install_compile_clock()  # (reads a library compiled ahead of time, if any)
         self.grid = problem.grid(settings.nx, settings.dx)
         name = settings.solver or problem.defaults.get("solver", "")
         if riemann_solver is None and not name:

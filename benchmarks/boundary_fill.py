@@ -13,6 +13,7 @@ measured in one process (small grids, where the per-step cost shows).
 from __future__ import annotations
 
 import argparse
+import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,6 +24,10 @@ import numpy as np
 from clawlike import Problem, simulation
 from clawlike.boundaries import UserBoundary, boundary_indices
 from clawlike.open_boundaries import FreeOutflow
+
+# kernels from Numba, as the README's figures were measured: a library built by
+# `clawlike ahead` adds its per-call type check (benchmarks/startup.py times it)
+os.environ.setdefault("CLAWLIKE_AHEAD", "0")
 
 
 @numba.njit

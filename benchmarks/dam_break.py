@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import time
 from pathlib import Path
 
@@ -26,6 +27,10 @@ import numpy as np
 import clawlike
 from clawlike.exact import dam_break
 from clawlike.studies.timing import relative_l1, warm_up
+
+# kernels from Numba, as the README's figures were measured: a library built by
+# `clawlike ahead` adds its per-call type check (benchmarks/startup.py times it)
+os.environ.setdefault("CLAWLIKE_AHEAD", "0")
 
 CONFIG = {"solver": "roe", "order": 2, "limiter": "vanleer", "cfl": 0.9, "t_final": 2.0,
           "frames": 1}

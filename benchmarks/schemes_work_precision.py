@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +23,10 @@ import numpy as np
 import clawlike
 from clawlike.registry import problems
 from clawlike.studies.timing import time_run, warm_up
+
+# kernels from Numba, as the README's figures were measured: a library built by
+# `clawlike ahead` adds its per-call type check (benchmarks/startup.py times it)
+os.environ.setdefault("CLAWLIKE_AHEAD", "0")
 
 RESULTS = Path(__file__).parent / "results"
 #: Scheme label -> run settings (each integrator at its default Courant number).

@@ -16,12 +16,17 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 from pathlib import Path
 
 import numpy as np
 
 import clawlike
 from clawlike.studies.timing import run_pyclaw, time_run, warm_up
+
+# kernels from Numba, as the README's figures were measured: a library built by
+# `clawlike ahead` adds its per-call type check (benchmarks/startup.py times it)
+os.environ.setdefault("CLAWLIKE_AHEAD", "0")
 
 PROBLEM = "acoustics-packet"
 VALUES = {"t_final": 1.0, "frames": 1, "width": 0.25, "wavelength": 1.0, "rho": 1.0,

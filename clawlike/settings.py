@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -185,7 +186,7 @@ class RunSettings:
 
     @classmethod
     def names(cls) -> list[str]:
-        return [f.name for f in dataclasses.fields(cls)]
+        return list(_field_names(cls))
 
     def as_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
@@ -208,3 +209,9 @@ def _parse_times(value: Any, name: str = "output_times") -> tuple[float, ...]:
     if any(not math.isfinite(t) for t in times):
         raise ClawlikeInputError(f"{name} must be finite, got {value!r}")
     return times
+
+
+@functools.cache
+def _field_names(cls: type) -> tuple[str, ...]:
+    """The field names of a dataclass (read once per class: a sweep builds settings per member)."""
+    return tuple(f.name for f in dataclasses.fields(cls))

@@ -174,6 +174,14 @@ def test_argument_codes_are_numbas_types(value):
     assert argument_code(value) == type_code(numba.typeof(value))
 
 
+def test_arguments_numba_refuses_get_no_code():
+    """A masked array (Numba refuses it) and non-native byte order have no code, so such a
+    call goes to Numba, which raises, rather than to compiled code ignoring the mask."""
+    assert argument_code(np.ma.array([1.0, 2.0], mask=[True, False])) is None
+    assert argument_code(np.zeros(3, dtype=">f8")) is None
+    assert argument_code(2**64) is None and argument_code(1j) is None
+
+
 def test_a_run_with_sources_keeps_the_compiled_step_driver(library_env):
     """The library holds the dam break's fill_pair, which a run with sources also uses: the
     run must still take the compiled step driver (found by the kernels' Python functions)."""

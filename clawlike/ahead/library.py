@@ -79,6 +79,8 @@ def argument_code(value: Any) -> str | None:
         appended when unaligned; None for anything else (the call goes to Numba).
     """
     if isinstance(value, np.ndarray):
+        if type(value) is not np.ndarray and isinstance(value, np.ma.MaskedArray):
+            return None  # Numba refuses masked arrays; a compiled entry would ignore the mask
         flags = value.flags
         layout = "C" if flags.c_contiguous else "F" if flags.f_contiguous else "A"
         code = f"{value.dtype.str[1:]}/{value.ndim}/{layout}/{'w' if flags.writeable else 'r'}"

@@ -7,6 +7,7 @@ Everything here runs once, when a :class:`~clawlike.timeloop.Simulation` is buil
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -65,9 +66,15 @@ def build_riemann_solver(problem: Problem, name: str) -> RiemannSolver:
 
 def solver_fields(cls: type) -> dict[str, type]:
     """The constructor fields of a solver class and their types (``float``: physical)."""
+    return dict(_solver_fields(cls))
+
+
+@functools.cache
+def _solver_fields(cls: type) -> tuple[tuple[str, type], ...]:
+    """:func:`solver_fields`, read once per class (a sweep builds a solver per member)."""
     hints = type_hints(cls)
-    return {f.name: value_type(hints.get(f.name, object)) for f in dataclasses.fields(cls)
-            if f.init} if dataclasses.is_dataclass(cls) else {}
+    return tuple((f.name, value_type(hints.get(f.name, object))) for f in dataclasses.fields(cls)
+                 if f.init) if dataclasses.is_dataclass(cls) else ()
 
 
 def system_parameters(components: tuple[str, ...]) -> set[str]:

@@ -99,16 +99,13 @@ def test_a_call_of_other_types_goes_to_numba(library_env, tmp_path):
     assert "rate 2.0" in out and "numba imported" in out
 
 
-def test_a_library_for_another_numba_is_ignored(library_env, tmp_path):
+def _copied_library(library_env, tmp_path, manifest_edit=None, truncate=False):
+    """The environment of another cache holding a copy of the library, damaged as asked."""
     status = subprocess.run([*CLAWLIKE, "ahead", "--status"], env=library_env,
                             capture_output=True, text=True, check=True).stdout
     directory = status.split(":")[0]
-    manifest_path = os.path.join(directory, "manifest.json")
-    manifest = json.loads(open(manifest_path).read())
-    stale = dict(manifest, environment={**manifest["environment"], "numba": "0.0"})
-    other = tmp_path / "cache"
-    # the same library under another cache root, its manifest claiming another Numba
-    env = dict(library_env, CLAWLIKE_CACHE_DIR=str(other))
+    manifest = json.loads(open(os.path.join(directory, "manifest.json")).read())
+    env = dict(library_env, CLAWLIKE_CACHE_DIR=str(tmp_path / "cache"))
     key_dir = subprocess.run([sys.executable, "-c", "from clawlike.jit import "
                               "kernel_cache_directory as k; print(k())"], env=env,
                              capture_output=True, text=True, check=True).stdout.strip()
@@ -116,12 +113,34 @@ def test_a_library_for_another_numba_is_ignored(library_env, tmp_path):
     os.makedirs(target)
     for name in os.listdir(directory):
         if name != "manifest.json":
-            os.link(os.path.join(directory, name), os.path.join(target, name))
+            with open(os.path.join(directory, name), "rb") as source:
+                data = source.read()
+            with open(os.path.join(target, name), "wb") as copy:
+                copy.write(data[:4096] if truncate else data)
     with open(os.path.join(target, "manifest.json"), "w") as handle:
-        json.dump(stale, handle)
+        json.dump(manifest_edit(manifest) if manifest_edit else manifest, handle)
+    return env
+
+
+def test_a_library_for_another_numba_is_ignored(library_env, tmp_path):
+    env = _copied_library(library_env, tmp_path, lambda manifest: dict(
+        manifest, environment={**manifest["environment"], "numba": "0.0"}))
     assert "stale" in subprocess.run([*CLAWLIKE, "ahead", "--status"], env=env,
                                      capture_output=True, text=True, check=True).stdout
     assert "numba imported" in _run_dam_break(env, tmp_path / "a.nc")
+
+
+def test_an_intact_copy_is_used_and_a_damaged_one_is_not(library_env, tmp_path):
+    """The copy itself serves the run (so the checks below test the damage, not the copy);
+    a truncated module (loading one can crash the process) or a manifest of another shape
+    leaves the run to Numba, which completes it."""
+    assert "no numba" in _run_dam_break(_copied_library(library_env, tmp_path / "intact"),
+                                        tmp_path / "intact.nc")
+    env = _copied_library(library_env, tmp_path / "truncated", truncate=True)
+    assert "numba imported" in _run_dam_break(env, tmp_path / "truncated.nc")
+    env = _copied_library(library_env, tmp_path / "shape", lambda manifest: dict(
+        manifest, kernels={name: [{"module": "nowhere"}] for name in manifest["kernels"]}))
+    assert "numba imported" in _run_dam_break(env, tmp_path / "shape.nc")
 
 
 def test_the_command_needs_a_problem_and_removes_its_library(library_env, tmp_path):

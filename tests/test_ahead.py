@@ -22,7 +22,7 @@ import xarray as xr
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from clawlike.ahead.library import argument_code
+from clawlike.ahead.library import argument_code, fast_key, fast_keys
 from clawlike.exact import dam_break
 from clawlike.jit import kernel_cache_directory
 
@@ -143,6 +143,28 @@ def test_an_intact_copy_is_used_and_a_damaged_one_is_not(library_env, tmp_path):
     assert "numba imported" in _run_dam_break(env, tmp_path / "shape.nc")
 
 
+def test_a_build_with_settings_serves_runs_like_it(library_env, tmp_path):
+    """`--set` builds for runs other than the defaults: a dry-bed dam break by
+    hydrostatic-hll is then served; the status names what it was built for."""
+    env = dict(library_env, CLAWLIKE_CACHE_DIR=str(tmp_path / "cache"))
+    built = subprocess.run([*CLAWLIKE, "ahead", "dam-break", "--set", "h_right=0", "--set",
+                            "solver=hydrostatic-hll"], env=env, capture_output=True, text=True,
+                           timeout=600)
+    assert built.returncode == 0, built.stderr
+    assert "compiling kernels once" not in built.stderr  # a build says what it compiles
+    status = subprocess.run([*CLAWLIKE, "ahead", "--status"], env=env, capture_output=True,
+                            text=True, check=True).stdout
+    assert "built for dam-break" in status
+    script = textwrap.dedent("""
+        import sys
+        import clawlike
+        clawlike.run("dam-break", h_right=0.0, solver="hydrostatic-hll")
+        print("numba imported" if "numba" in sys.modules else "no numba")
+    """)
+    assert "no numba" in subprocess.run([sys.executable, "-c", script], env=env,
+                                        capture_output=True, text=True, check=True).stdout
+
+
 def test_the_command_needs_a_problem_and_removes_its_library(library_env, tmp_path):
     env = dict(library_env, CLAWLIKE_CACHE_DIR=str(tmp_path))
     done = subprocess.run([*CLAWLIKE, "ahead"], env=env, capture_output=True, text=True)
@@ -193,6 +215,39 @@ def test_argument_codes_are_numbas_types(value):
     assert argument_code(value) == type_code(numba.typeof(value))
 
 
+@settings(max_examples=80, deadline=None)
+@given(st.lists(st.one_of(_arrays(), st.floats(allow_nan=False), st.integers(-2**70, 2**70),
+                          st.booleans(), st.builds(np.float64, st.floats(allow_nan=False)),
+                          st.builds(np.int32, st.integers(-100, 100))), min_size=2, max_size=6))
+def test_fast_keys_pick_the_signature_the_codes_pick(values):
+    """The cheap per-call key (exact types, flag bits) selects a signature exactly when the
+    codes do: for each value and each code seen, the value's key is among the code's keys
+    if and only if the value has that code (None codes: no key at all)."""
+    codes = {argument_code(value) for value in values} - {None}
+    for value in values:
+        key = fast_key((value,))
+        for code in codes:
+            has = key is not None and key in set(fast_keys((code,)))
+            assert has == (argument_code(value) == code), (value, code, key)
+
+
+def test_an_unaligned_array_is_coded_as_numba_types_it():
+    """numba.typeof types an unaligned array as an aligned one, so the library's code and
+    cheap key do the same (a call then takes the entry Numba would have compiled for it),
+    and a Numba type marked unaligned has a code but no key (no call selects it)."""
+    import numba
+    from numba.core import types
+
+    from clawlike.ahead.build import type_code
+
+    unaligned = np.frombuffer(bytearray(8 * 4 + 1), dtype=np.float64, count=4, offset=1)
+    assert not unaligned.flags.aligned
+    assert argument_code(unaligned) == type_code(numba.typeof(unaligned)) == "f8/1/C/w"
+    assert fast_key((unaligned,)) in set(fast_keys(("f8/1/C/w",)))
+    code = type_code(types.Array(types.float64, 1, "C", aligned=False))
+    assert code == "f8/1/C/wu" and fast_keys((code,)) == []
+
+
 def test_arguments_numba_refuses_get_no_code():
     """A masked array (Numba refuses it) and non-native byte order have no code, so such a
     call goes to Numba, which raises, rather than to compiled code ignoring the mask."""
@@ -236,6 +291,11 @@ def test_timings_count_the_library_and_numbas_import(library_env, tmp_path):
         capture_output=True, text=True, check=True).stdout
     assert wall_s < compile_s  # the import and the cache loads are not in the run's time
     assert json.loads(served_wall)[1] < compile_s
+    driven = script.replace('"dam-break", solver="hlle"', '"mangeney", nx=200, t_final=0.2')
+    compile_s, wall_s = json.loads(subprocess.run(
+        [sys.executable, "-c", driven], env=library_env, capture_output=True, text=True,
+        check=True).stdout)
+    assert wall_s < compile_s  # the step driver's Numba import is compile time too
 
 
 @pytest.mark.parametrize("problem, values", [

@@ -98,6 +98,9 @@ class BuildReport:
         Kernels (``module:qualname``) left to Numba, each with the reason.
     seconds : float
         Wall time of the build, the runs included.
+    driven : tuple of str
+        The problems whose runs took the compiled step driver (Numba compiles it, so
+        the library does not spare them Numba).
     """
 
     directory: Path
@@ -105,6 +108,7 @@ class BuildReport:
     signatures: int
     skipped: tuple[str, ...] = field(default=())
     seconds: float = 0.0
+    driven: tuple[str, ...] = field(default=())
 
 
 def type_code(numba_type) -> str | None:
@@ -164,7 +168,8 @@ def exports_of(kernels: Iterable[LazyKernel]) -> tuple[list[Export], list[str]]:
     return exports, skipped
 
 
-def build_library(problems: Sequence[str], *, runs: Callable[[str], Any] | None = None,
+def build_library(problems: Sequence[str], *, runs: Callable[[str], bool] | None = None,
+                  values: dict[str, Any] | None = None,
                   log: Callable[[str], None] = lambda line: None) -> BuildReport:
     """Run ``problems`` through Numba and export the kernels they called.
 
@@ -173,7 +178,10 @@ def build_library(problems: Sequence[str], *, runs: Callable[[str], Any] | None 
     problems : sequence of str
         Registered problem names; each runs once at its defaults (no file).
     runs : callable, optional
-        ``runs(name)`` runs a problem (default: ``clawlike.run(name)``).
+        ``runs(name)`` runs a problem and returns whether it took the compiled step driver
+        (default: the problem at its defaults, updated with ``values``).
+    values : dict, optional
+        Parameters and settings for every problem's run (``clawlike ahead --set``).
     log : callable
         Receives one line per step of the build.
 
@@ -195,22 +203,25 @@ def build_library(problems: Sequence[str], *, runs: Callable[[str], Any] | None 
     _require_pycc()
     import_numba()
     compile_all()
-    run = runs or _run_at_defaults
+    run = runs or (lambda name: _run(name, values or {}))
+    driven = []
     with _numba_only():
         for name in problems:
             log(f"running {name} through Numba to see its kernels")
-            run(name)
+            if run(name):
+                driven.append(name)
             compile_all()  # kernels of modules the run imported
     exports, skipped = exports_of(all_kernels())
     target = library_directory(cache)
     digest = hashlib.sha1(f"{cache.name}{time.time_ns()}".encode()).hexdigest()[:10]
     with tempfile.TemporaryDirectory(dir=cache, prefix="ahead-build-") as scratch:
         manifest = _compile_modules(exports, Path(scratch), f"clawlike_ahead_{digest}", log)
+        manifest["problems"] = list(problems)
         (Path(scratch) / "manifest.json").write_text(json.dumps(manifest, indent=1))
         _replace_directory(Path(scratch), target)
     reset()
     return BuildReport(target, len({export.kernel for export in exports}), len(exports),
-                       tuple(skipped), time.perf_counter() - start)
+                       tuple(skipped), time.perf_counter() - start, tuple(driven))
 
 
 @contextlib.contextmanager
@@ -220,21 +231,26 @@ def _numba_only():
 
     from clawlike.ahead.library import SWITCH
 
-    before = os.environ.get(SWITCH)
-    os.environ[SWITCH] = "0"
+    settings = {SWITCH: "0", "CLAWLIKE_QUIET_COMPILE": "1"}  # a build compiles, as said
+    before = {name: os.environ.get(name) for name in settings}
+    os.environ.update(settings)
     try:
         yield
     finally:
-        if before is None:
-            os.environ.pop(SWITCH)
-        else:
-            os.environ[SWITCH] = before
+        for name, value in before.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
 
 
-def _run_at_defaults(name: str):
-    from clawlike.api import run
+def _run(name: str, values: dict[str, Any]) -> bool:
+    """Run a problem (no file); whether it took the compiled step driver."""
+    from clawlike.api import simulation
 
-    return run(name)
+    sim = simulation(name, **values)
+    sim.run()
+    return getattr(sim, "_compiled_stepper", None) is not None
 
 
 def _require_pycc() -> None:

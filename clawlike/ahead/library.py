@@ -40,8 +40,8 @@ from typing import Any
 import numpy as np
 
 __all__ = ["AheadKernel", "LIBRARY_FORMAT", "argument_code", "call_codes", "cpu_identity",
-           "enabled", "environment_key", "in_use", "kernel_name", "load_seconds", "lookup",
-           "library_directory", "reset"]
+           "enabled", "environment_key", "fast_key", "fast_keys", "in_use", "kernel_name",
+           "load_seconds", "lookup", "library_directory", "reset"]
 
 #: Bumped when the manifest's layout changes (an older library is then ignored).
 LIBRARY_FORMAT = 1
@@ -75,18 +75,19 @@ def argument_code(value: Any) -> str | None:
     str or None
         ``f8``, ``i8``, ``b1`` for a Python or NumPy float, int or bool; for an
         array ``dtype/ndim/layout/w`` (``r`` if read-only), the layout ``C`` when
-        C-contiguous, else ``F`` when Fortran-contiguous, else ``A``, and a ``u``
-        appended when unaligned; None for anything else (the call goes to Numba).
+        C-contiguous, else ``F`` when Fortran-contiguous, else ``A`` (alignment is not
+        marked: ``numba.typeof`` does not mark it either); None for anything else (the
+        call goes to Numba).
     """
     if isinstance(value, np.ndarray):
         if type(value) is not np.ndarray and isinstance(value, np.ma.MaskedArray):
             return None  # Numba refuses masked arrays; a compiled entry would ignore the mask
         flags = value.flags
         layout = "C" if flags.c_contiguous else "F" if flags.f_contiguous else "A"
-        code = f"{value.dtype.str[1:]}/{value.ndim}/{layout}/{'w' if flags.writeable else 'r'}"
         if value.dtype.byteorder not in "=|":
             return None  # Numba does not take non-native byte order
-        return code if flags.aligned else code + "u"
+        # no mark of alignment: numba.typeof types an unaligned array as an aligned one
+        return f"{value.dtype.str[1:]}/{value.ndim}/{layout}/{'w' if flags.writeable else 'r'}"
     if isinstance(value, bool | np.bool_):
         return "b1"
     if isinstance(value, int):
@@ -99,6 +100,68 @@ def argument_code(value: Any) -> str | None:
 def call_codes(args: tuple) -> tuple[str | None, ...]:
     """The codes of a call's arguments (:func:`argument_code` of each)."""
     return tuple(argument_code(value) for value in args)
+
+
+#: ``ndarray.flags.num`` bits that decide a Numba array type: C- and F-contiguous and
+#: writeable (numpy's NPY_ARRAY_* values).
+_C, _F, _WRITEABLE = 0x1, 0x2, 0x400
+_FLAG_MASK = _C | _F | _WRITEABLE
+_INT64 = (-(2**63), 2**63 - 1)
+#: Scalar types whose call key is the type itself (ints are checked for range apart).
+_SCALAR_TYPES = frozenset({float, bool, np.bool_, np.float64, np.float32, np.int64, np.int32,
+                           np.int16, np.int8, np.uint64, np.uint32, np.uint16, np.uint8})
+#: Most call keys one signature may expand to (beyond it, calls take the string codes).
+_MOST_KEYS = 1 << 14
+
+
+def fast_key(args: tuple) -> tuple | None:
+    """A call's key by its arguments' exact types, cheaper than :func:`call_codes`:
+    ``(dtype, ndim, flags)`` for a plain ndarray, the type for a scalar; None where an
+    argument is anything else (then :func:`call_codes` decides)."""
+    key = []
+    append = key.append
+    for value in args:
+        kind = type(value)
+        if kind is np.ndarray:
+            append((value.dtype, value.ndim, value.flags.num & _FLAG_MASK))
+        elif kind is int:
+            if not _INT64[0] <= value <= _INT64[1]:
+                return None
+            append(int)
+        elif kind in _SCALAR_TYPES:
+            append(kind)
+        else:
+            return None
+    return tuple(key)
+
+
+def fast_keys(codes: tuple[str, ...]) -> list[tuple]:
+    """Every :func:`fast_key` of calls whose :func:`call_codes` are ``codes``
+    ([] if there would be more than ``_MOST_KEYS``)."""
+    import itertools
+
+    choices = [_key_choices(code) for code in codes]
+    count = 1
+    for options in choices:
+        count *= len(options)
+    if count > _MOST_KEYS:
+        return []
+    return list(itertools.product(*choices))
+
+
+def _key_choices(code: str) -> list:
+    """The :func:`fast_key` parts of one argument code."""
+    if "/" not in code:
+        scalar = np.dtype(code).type
+        python = {"f8": float, "i8": int, "b1": bool}.get(code)
+        return [kind for kind in (python, scalar) if kind is not None and
+                (kind is int or kind in _SCALAR_TYPES)]
+    dtype, ndim, layout, access = code.split("/")
+    if access.endswith("u"):
+        return []  # an unaligned Numba type: no array's typeof gives one
+    flags = _WRITEABLE if access == "w" else 0
+    layouts = {"C": [_C, _C | _F], "F": [_F], "A": [0]}[layout]
+    return [(np.dtype(dtype), int(ndim), flags | bits) for bits in layouts]
 
 
 class AheadKernel:
@@ -117,19 +180,23 @@ class AheadKernel:
         The kernel's Python function (by which the compiled step driver imports it).
     """
 
-    __slots__ = ("name", "entries", "fallback", "py_func")
+    __slots__ = ("name", "entries", "by_key", "fallback", "py_func")
 
     def __init__(self, name: str, entries: dict[tuple[str, ...], Callable],
                  fallback: Callable[..., Any], py_func: Callable | None = None):
         self.name = name
         self.entries = entries
+        self.by_key = {key: entry for codes, entry in entries.items()
+                       for key in fast_keys(codes)}
         self.fallback = fallback
         self.py_func = py_func
 
     def __call__(self, *args: Any) -> Any:
-        entry = self.entries.get(call_codes(args))
+        entry = self.by_key.get(fast_key(args))
         if entry is None:
-            return self.fallback(*args)
+            entry = self.entries.get(call_codes(args))
+            if entry is None:
+                return self.fallback(*args)
         return entry(*args)
 
     def __repr__(self) -> str:

@@ -123,6 +123,9 @@ def _load_driver(text: str, modules: list[str]):
     """
     if text in _LOADED:
         return _LOADED[text]
+    from clawlike.jit import import_numba
+
+    import_numba()  # timed here (a compile-time cost) if a library kept Numba out until now
     stamp = hashlib.sha256(text.encode())
     stamp.update(__version__.encode())
     packages = sorted({"clawlike", *(".".join(m.split(".")[:2]) for m in modules)})

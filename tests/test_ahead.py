@@ -333,3 +333,44 @@ def test_kernels_of_a_problem_file_are_left_to_numba(tmp_path):
     user_kernel(1.0)
     exports, skipped = exports_of([user_kernel])
     assert exports == [] and any("not a clawlike kernel" in line for line in skipped)
+
+
+def test_the_library_is_keyed_by_this_cpu(library_env):
+    """Built for the host CPU, the library names it: a hash of /proc/cpuinfo's model and
+    flags (where that file lists them), so another CPU sharing the cache does not use it."""
+    from pathlib import Path
+
+    from clawlike.ahead.library import cpu_identity
+
+    status = subprocess.run([*CLAWLIKE, "ahead", "--status"], env=library_env,
+                            capture_output=True, text=True, check=True).stdout
+    manifest = json.loads((Path(status.split(":")[0]) / "manifest.json").read_text())
+    info = Path("/proc/cpuinfo")
+    listed = info.exists() and any(line.split(":")[0].strip() in ("model name", "flags")
+                                   for line in info.read_text().splitlines())
+    if listed:
+        assert len(cpu_identity()) == 16 and int(cpu_identity(), 16) >= 0
+    assert manifest["environment"]["cpu"] == cpu_identity()
+
+
+def test_the_library_is_read_once_and_again_after_reset(library_env):
+    """One read per process (a second lookup adds no load time), a fresh read after
+    reset() (as after a build in the same process), and load time counted as elapsed."""
+    script = textwrap.dedent("""
+        import time
+        start = time.perf_counter()
+        from clawlike.ahead import library
+        from clawlike.jit import kernel_cache_directory
+        name = "clawlike.timeloop.steady:max_rate"
+        first = library.lookup(name, kernel_cache_directory)
+        once = library.load_seconds()
+        again = library.lookup(name, kernel_cache_directory)
+        same = library.load_seconds()
+        library.reset()
+        after_reset = library.lookup(name, kernel_cache_directory)
+        print(first is not None, again is not None, once == same,
+              after_reset is not None, 0.0 < library.load_seconds() < time.perf_counter() - start)
+    """)
+    out = subprocess.run([sys.executable, "-c", script], env=library_env, capture_output=True,
+                         text=True, check=True).stdout.split()
+    assert out == ["True"] * 5, out

@@ -24,15 +24,15 @@ __all__ = ["add_parser", "cmd_ahead"]
 def add_parser(subparsers, name: str) -> None:
     p = subparsers.add_parser(
         name, help="compile the kernels of some runs ahead of time (starts them faster)",
-        description="Run each PROBLEM once at its defaults through Numba and compile every "
-                    "kernel it called, for the types it called them with, into a library "
-                    "in the kernel cache. Later runs whose kernel calls the library can all "
-                    "take start without importing Numba (about 0.4 s sooner); other runs use "
-                    "Numba as before. A build replaces the library: name every problem "
-                    "it should serve. Each call of a compiled-ahead kernel costs about 1 us "
-                    "more than Numba's, so a long run (over about 50,000 steps) loses what "
-                    "the start saved (CLAWLIKE_AHEAD=0 turns the library off). Needs a C "
-                    "compiler and setuptools.")
+        description=("Run each PROBLEM once at its defaults (and --set) through Numba and "
+                     "compile every kernel it called, for the types it called them with, into "
+                     "a library in the kernel cache. Later runs whose kernel calls the library "
+                     "can all take start without importing Numba (about 0.4 s sooner); other "
+                     "runs use Numba as before. A build replaces the library: name every "
+                     "problem it should serve. Each call of a compiled-ahead kernel costs about "
+                     "1 us more than Numba's, so a long run (over about 50,000 steps) loses "
+                     "what the start saved (CLAWLIKE_AHEAD=0 turns the library off). Needs a "
+                     "C compiler and setuptools."))
     p.add_argument("problems", nargs="*", metavar="PROBLEM", help="problems to build for")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="a parameter or run setting for every PROBLEM's run (repeatable), "

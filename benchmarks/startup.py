@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
+import itertools
 import os
 import resource
 import statistics
@@ -143,7 +144,7 @@ def user_environment() -> dict[str, str]:
 
 def split(cmd: list[str], env: dict[str, str]) -> tuple[list[str], dict[str, str]]:
     """The command's words and its environment (leading ``NAME=value`` words applied)."""
-    settings = [word for word in cmd if "=" in word and word.split("=")[0].isupper()]
+    settings = list(itertools.takewhile(lambda word: word.split("=")[0].isupper(), cmd))
     return cmd[len(settings):], {**env, **dict(word.split("=", 1) for word in settings)}
 
 

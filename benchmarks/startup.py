@@ -144,7 +144,8 @@ def user_environment() -> dict[str, str]:
 
 def split(cmd: list[str], env: dict[str, str]) -> tuple[list[str], dict[str, str]]:
     """The command's words and its environment (leading ``NAME=value`` words applied)."""
-    settings = list(itertools.takewhile(lambda word: word.split("=")[0].isupper(), cmd))
+    settings = list(itertools.takewhile(
+        lambda word: "=" in word and word.split("=")[0].isupper(), cmd))
     return cmd[len(settings):], {**env, **dict(word.split("=", 1) for word in settings)}
 
 

@@ -74,11 +74,11 @@ def install() -> None:
         _STATE["installed"] = True
     from clawlike.jit import import_numba, library_in_use, when_numba_imported
 
-    if not library_in_use():
-        import_numba()  # first, so that Numba's BLAS probe stays lazy
-        when_numba_imported(_count_numba_calls)
+    if library_in_use():
+        when_numba_imported(_count_import_and_calls)  # a call the library cannot take
         return
-    when_numba_imported(_count_import_and_calls)  # a call the library cannot take
+    when_numba_imported(_count_numba_calls)
+    import_numba()  # now (runs the hook), so that Numba's BLAS probe stays lazy
 
 
 def _count_import_and_calls(numba) -> None:

@@ -214,11 +214,14 @@ def build_library(problems: Sequence[str], *, runs: Callable[[str], bool] | None
     exports, skipped = exports_of(all_kernels())
     target = library_directory(cache)
     digest = hashlib.sha1(f"{cache.name}{time.time_ns()}".encode()).hexdigest()[:10]
-    with tempfile.TemporaryDirectory(dir=cache, prefix="ahead-build-") as scratch:
-        manifest = _compile_modules(exports, Path(scratch), f"clawlike_ahead_{digest}", log)
+    scratch = Path(tempfile.mkdtemp(dir=cache, prefix="ahead-build-"))
+    try:
+        manifest = _compile_modules(exports, scratch, f"clawlike_ahead_{digest}", log)
         manifest["problems"] = list(problems)
-        (Path(scratch) / "manifest.json").write_text(json.dumps(manifest, indent=1))
-        _replace_directory(Path(scratch), target)
+        (scratch / "manifest.json").write_text(json.dumps(manifest, indent=1))
+        _replace_directory(scratch, target)
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)  # left only if the build failed
     reset()
     return BuildReport(target, len({export.kernel for export in exports}), len(exports),
                        tuple(skipped), time.perf_counter() - start, tuple(driven))
@@ -317,23 +320,19 @@ def _pycc_error_model(model: str):
         compiler.Flags = Flags
 
 
-def _replace_directory(source: Path, target: Path) -> None:
-    """Put ``source``'s files at ``target`` by renames (the old library moved aside first,
-    then removed): a reader sees the old library, none, or the new one, never a mix."""
+def _replace_directory(built: Path, target: Path) -> None:
+    """Rename the directory ``built`` to ``target`` (the old library moved aside first, then
+    removed): a reader sees the old library, none, or the new one, never a mix."""
     import os
 
-    built = target.with_name(f"{target.name}-new-{os.getpid()}")
-    shutil.copytree(source, built)
     old = target.with_name(f"{target.name}-old-{os.getpid()}")
-    with contextlib.suppress(FileNotFoundError):
-        os.rename(target, old)
-    for _ in range(3):  # another build's library put there in between: this one replaces it
+    for attempt in range(3):  # another build's library put there in between: this one wins
+        with contextlib.suppress(FileNotFoundError):
+            os.rename(target, old.with_name(f"{old.name}-{attempt}"))
         try:
             os.rename(built, target)
             break
         except OSError:
-            with contextlib.suppress(FileNotFoundError):
-                os.rename(target, old.with_name(f"{old.name}-{time.time_ns()}"))
-    shutil.rmtree(built, ignore_errors=True)
+            continue
     for stale in target.parent.glob(f"{target.name}-old-*"):
         shutil.rmtree(stale, ignore_errors=True)

@@ -42,6 +42,20 @@ def library_env(tmp_path_factory):
     return env
 
 
+def _key_directory(env):
+    """The kernel cache directory (``<cache>/numba/<source key>``) under ``env``."""
+    return subprocess.run([sys.executable, "-c", "from clawlike.jit import "
+                           "kernel_cache_directory as k; print(k())"], env=env,
+                          capture_output=True, text=True, check=True).stdout.strip()
+
+
+def _library_directory(env):
+    """The library's directory under ``env``, as ``clawlike ahead --status`` names it."""
+    status = subprocess.run([*CLAWLIKE, "ahead", "--status"], env=env, capture_output=True,
+                            text=True, check=True).stdout
+    return status.split(":")[0]
+
+
 def _run_dam_break(env, path, extra_env=None, after=""):
     """Run ``clawlike run dam-break -o path`` in a fresh interpreter; what it imported."""
     script = textwrap.dedent(f"""
@@ -101,14 +115,10 @@ def test_a_call_of_other_types_goes_to_numba(library_env, tmp_path):
 
 def _copied_library(library_env, tmp_path, manifest_edit=None, truncate=False):
     """The environment of another cache holding a copy of the library, damaged as asked."""
-    status = subprocess.run([*CLAWLIKE, "ahead", "--status"], env=library_env,
-                            capture_output=True, text=True, check=True).stdout
-    directory = status.split(":")[0]
+    directory = _library_directory(library_env)
     manifest = json.loads(open(os.path.join(directory, "manifest.json")).read())
     env = dict(library_env, CLAWLIKE_CACHE_DIR=str(tmp_path / "cache"))
-    key_dir = subprocess.run([sys.executable, "-c", "from clawlike.jit import "
-                              "kernel_cache_directory as k; print(k())"], env=env,
-                             capture_output=True, text=True, check=True).stdout.strip()
+    key_dir = _key_directory(env)
     target = os.path.join(key_dir, "ahead")
     os.makedirs(target)
     for name in os.listdir(directory):
@@ -177,9 +187,7 @@ def test_the_command_needs_a_problem_and_removes_its_library(library_env, tmp_pa
                               text=True, check=True).stdout
 
     assert "no library" in remove()
-    key_dir = subprocess.run([sys.executable, "-c", "from clawlike.jit import "
-                              "kernel_cache_directory as k; print(k())"], env=env,
-                             capture_output=True, text=True, check=True).stdout.strip()
+    key_dir = _key_directory(env)
     os.makedirs(os.path.join(key_dir, "ahead"))
     assert "removed" in remove() and not os.path.exists(os.path.join(key_dir, "ahead"))
     assert "no library" in subprocess.run([*CLAWLIKE, "ahead", "--status"], env=env,
@@ -270,32 +278,35 @@ def test_a_run_with_sources_keeps_the_compiled_step_driver(library_env):
     assert done.stdout.strip() == "CompiledStepper", done.stdout
 
 
-def test_timings_count_the_library_and_numbas_import(library_env, tmp_path):
-    """A served run's compile_time_s is the library's read (> 0); a run the library serves
-    only in part counts Numba's import (about 0.3 s) as compile time, not as run time."""
-    script = textwrap.dedent("""
-        import json, clawlike
-        served = clawlike.run("dam-break").summary
-        print(json.dumps([served["compile_time_s"], served["wall_time_s"]]))
+def _timing_accounts(env, call):
+    """compile_time_s of ``clawlike.run(call)`` in a fresh interpreter, with Numba's import
+    time there (0 if not imported) and the library's read time."""
+    script = textwrap.dedent(f"""
+        import json, sys
+        import clawlike
+        from clawlike import jit
+        from clawlike.ahead import library
+        summary = clawlike.run({call}).summary
+        print(json.dumps([summary["compile_time_s"], jit.numba_import_seconds(),
+                          "numba" in sys.modules, library.load_seconds()]))
     """)
-    out = subprocess.run([sys.executable, "-c", script], env=library_env, capture_output=True,
-                         text=True, check=True).stdout
-    compile_s, wall_s = json.loads(out)
-    assert compile_s > 0.0
-    script = script.replace('"dam-break"', '"dam-break", solver="hlle"')
-    out = subprocess.run([sys.executable, "-c", script], env=library_env, capture_output=True,
-                         text=True, check=True).stdout
-    compile_s, wall_s = json.loads(out)
-    served_wall = subprocess.run(
-        [sys.executable, "-c", script.replace(', solver="hlle"', "")], env=library_env,
-        capture_output=True, text=True, check=True).stdout
-    assert wall_s < compile_s  # the import and the cache loads are not in the run's time
-    assert json.loads(served_wall)[1] < compile_s
-    driven = script.replace('"dam-break", solver="hlle"', '"mangeney", nx=200, t_final=0.2')
-    compile_s, wall_s = json.loads(subprocess.run(
-        [sys.executable, "-c", driven], env=library_env, capture_output=True, text=True,
-        check=True).stdout)
-    assert wall_s < compile_s  # the step driver's Numba import is compile time too
+    return json.loads(subprocess.run([sys.executable, "-c", script], env=env,
+                                     capture_output=True, text=True, check=True).stdout)
+
+
+def test_timings_count_the_library_and_numbas_import(library_env):
+    """A served run's compile_time_s is the library's read (> 0, Numba never imported); a
+    run that imports Numba inside the run, for a kernel the library lacks or for the compiled
+    step driver, counts the import as compile time, so that wall_time_s (the run's elapsed
+    time less the compile time, timeloop/loop.py) leaves it out. Accounting only: no
+    duration is compared with another."""
+    compile_s, import_s, imported, read_s = _timing_accounts(library_env, '"dam-break"')
+    assert not imported and import_s == 0.0
+    assert 0.0 < compile_s <= read_s + 1e-9
+    for call in ('"dam-break", solver="hlle"', '"mangeney", nx=200, t_final=0.2'):
+        compile_s, import_s, imported, _ = _timing_accounts(library_env, call)
+        assert imported and import_s > 0.0
+        assert compile_s >= import_s - 1e-9, (call, compile_s, import_s)
 
 
 @pytest.mark.parametrize("problem, values", [
@@ -342,9 +353,7 @@ def test_the_library_is_keyed_by_this_cpu(library_env):
 
     from clawlike.ahead.library import cpu_identity
 
-    status = subprocess.run([*CLAWLIKE, "ahead", "--status"], env=library_env,
-                            capture_output=True, text=True, check=True).stdout
-    manifest = json.loads((Path(status.split(":")[0]) / "manifest.json").read_text())
+    manifest = json.loads((Path(_library_directory(library_env)) / "manifest.json").read_text())
     info = Path("/proc/cpuinfo")
     listed = info.exists() and any(line.split(":")[0].strip() in ("model name", "flags")
                                    for line in info.read_text().splitlines())

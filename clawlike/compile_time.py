@@ -7,6 +7,8 @@ dispatcher entry for a call with new argument types (the only place where a
 kernel is compiled or loaded from the cache), counting the outermost call of
 a nest (a kernel compiling the kernels it calls counts once), and announces
 the first real compile of a process on stderr, since it takes seconds.
+:func:`counted` adds a block that loads compiled code outside Numba's
+dispatcher (the compiled step driver's module, imported once per process).
 
 Examples
 --------
@@ -17,11 +19,13 @@ True
 
 from __future__ import annotations
 
+import contextlib
 import sys
 import threading
 import time
+from collections.abc import Iterator
 
-__all__ = ["CompileClock", "compile_seconds", "install", "COMPILE_ESTIMATE_S"]
+__all__ = ["CompileClock", "compile_seconds", "counted", "install", "COMPILE_ESTIMATE_S"]
 
 #: What compiling every kernel of a run takes on a 2-core machine [s] (measured for the
 #: collapse problems on a fresh install; the message says "about" this).
@@ -88,6 +92,32 @@ def _count_import_and_calls(numba) -> None:
 
     _STATE["seconds"] += numba_import_seconds()
     _count_numba_calls(numba)
+
+
+@contextlib.contextmanager
+def counted() -> Iterator[None]:
+    """Count the time spent in this block as compile time (loading compiled code that is
+    not a Numba dispatch, e.g. importing a generated driver module); a block or a
+    dispatch nested inside one counts once.
+
+    Examples
+    --------
+    >>> before = compile_seconds()
+    >>> with counted():
+    ...     pass
+    >>> compile_seconds() >= before
+    True
+    """
+    if getattr(_DEPTH, "value", 0):
+        yield
+        return
+    _DEPTH.value = 1
+    start = time.perf_counter()
+    try:
+        yield
+    finally:
+        _DEPTH.value = 0
+        _STATE["seconds"] += time.perf_counter() - start
 
 
 def _count_numba_calls(numba) -> None:

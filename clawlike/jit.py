@@ -230,11 +230,16 @@ def import_numba():
     imports SciPy's BLAS when a kernel really needs it, so what Numba compiles
     is unchanged. With a Numba whose ``numba.np.linalg`` lacks these names,
     nothing is changed.
+
+    :mod:`numpy.ma` is imported here too: Numba's ``typeof`` of an array checks
+    for a masked array, which imports :mod:`numpy.ma` (about 13 ms) at the first
+    kernel call of a process, inside a run's ``wall_time_s`` otherwise.
     """
     import time
 
     start = time.perf_counter()
     import numba
+    import numpy.ma  # noqa: F401 -- Numba's typeof of an array imports it at a first call
 
     if "numba.np.arraymath" not in sys.modules:
         _defer_blas_probe()

@@ -119,6 +119,74 @@ def test_compile_time_is_reported_apart_from_the_run():
     assert second == 0.0
 
 
+class _Clock:
+    """A perf_counter that moves only when told to."""
+
+    def __init__(self) -> None:
+        self.now = 100.0
+
+    def perf_counter(self) -> float:
+        return self.now
+
+
+def test_a_counted_block_adds_its_duration_once(monkeypatch):
+    """``counted`` adds the time its block took to the compile clock, and a block nested
+    in one (a kernel's load inside a driver's import) is not counted a second time."""
+    from clawlike import compile_time
+
+    clock = _Clock()
+    monkeypatch.setattr(compile_time, "time", clock)
+    watch = compile_time.CompileClock()
+    with compile_time.counted():
+        clock.now += 2.0
+        with compile_time.counted():
+            clock.now += 0.5
+    assert watch.elapsed() == 2.5
+    clock.now += 7.0  # outside any block: not compile time
+    with compile_time.counted():
+        clock.now += 0.25
+    assert watch.elapsed() == 2.75
+
+
+def test_the_first_run_of_a_process_counts_the_drivers_load_as_compile_time():
+    """What the first run of a process loads besides Numba's dispatches is compile time:
+    the compiled step driver's module and its generated code are imported inside a
+    counted block, and :mod:`numpy.ma` (imported by Numba's first ``typeof`` of an
+    array) comes with Numba; a second run loads nothing (compile_time_s exactly 0)."""
+    out = _python("""
+        import json, sys
+        from clawlike import compile_time, simulation
+        from clawlike.jit import import_numba
+        import_numba()
+        ma = "numpy.ma" in sys.modules
+        seen = {}
+        real = compile_time.counted
+        def spy():
+            seen.setdefault("compiled_step", "clawlike.timeloop.compiled_step" in sys.modules)
+            return real()
+        compile_time.counted = spy
+        import clawlike.timeloop.loop  # its _driver_module looks counted up at call time
+        sim = simulation("sedimenting-collapse", dx=0.01, t_final=0.2)
+        sim.run()
+        module = sys.modules["clawlike.timeloop.compiled_step"]
+        depth = []
+        inner = module._import_driver
+        module._import_driver = lambda *a: (depth.append(compile_time._DEPTH.value), inner(*a))[1]
+        module._LOADED.clear()
+        simulation("sedimenting-collapse", dx=0.01, t_final=0.2).run()
+        module._import_driver = inner
+        again = simulation("sedimenting-collapse", dx=0.01, t_final=0.2).run().summary
+        took = sim._compiled_stepper is not None
+        print(json.dumps([ma, seen, depth, again["compile_time_s"], took]))
+    """).stdout
+    ma, seen, depth, again, compiled = json.loads(out.strip().splitlines()[-1])
+    assert ma
+    assert compiled  # the run took the compiled step driver
+    assert seen == {"compiled_step": False}  # the first counted block imported the module
+    assert depth == [1]  # the driver's import ran inside a counted block
+    assert again == 0.0
+
+
 def test_first_compile_of_a_process_is_announced_once(tmp_path):
     """A real compile (not a cache load) prints one line on stderr, once per process."""
     env = {k: v for k, v in os.environ.items() if k != "CLAWLIKE_QUIET_COMPILE"}

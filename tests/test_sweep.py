@@ -439,16 +439,17 @@ def test_a_resume_whose_every_member_failed_leaves_no_earlier_file(tmp_path, mon
     from clawlike.studies.sweep import executors
 
     out = tmp_path / "s.nc"
-    # h_left = 4 runs first, in this process, and stops at its step limit; 3 dies in a worker
-    values, vary = {"nx": 20, "t_final": 0.1, "max_steps": 1}, {"h_left": [3.0, 4.0]}
+    # h_left = 4 runs in this process (the last of the cost order: equal cells, so the
+    # first member) and stops at its step limit; 3 dies in a worker
+    values, vary = {"nx": 20, "t_final": 0.1, "max_steps": 1}, {"h_left": [4.0, 3.0]}
     monkeypatch.setattr(executors, "run_member", _dies_with_h_left_3)
     first = sweep("dam-break", vary, values, workers=2, output=out)
     errors = [str(e) for e in first["error"].values]
-    assert errors[0].startswith("worker lost:") and errors[1].startswith("StepLimitError:")
+    assert errors[1].startswith("worker lost:") and errors[0].startswith("StepLimitError:")
     assert out.exists() and members_path(out).is_dir()
     monkeypatch.setattr(executors, "run_member", _fails_with_h_left_3)
     again = sweep("dam-break", vary, values, workers=1, output=out, resume=True)
-    assert str(again["error"].values[0]).startswith("ClawlikeInputError:")
+    assert str(again["error"].values[1]).startswith("ClawlikeInputError:")
     assert not out.exists() and not members_path(out).exists()
 
 

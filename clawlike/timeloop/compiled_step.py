@@ -123,9 +123,18 @@ def _load_driver(text: str, modules: list[str]):
     """
     if text in _LOADED:
         return _LOADED[text]
+    from clawlike.compile_time import counted
     from clawlike.jit import import_numba
 
-    import_numba()  # timed here (a compile-time cost) if a library kept Numba out until now
+    import_numba()  # a compile-time cost (the clock's hook) if a library kept Numba out
+    with counted():  # hashing the sources, writing and importing: once per process
+        advance = _import_driver(text, modules)
+    _LOADED[text] = advance
+    return advance
+
+
+def _import_driver(text: str, modules: list[str]):
+    """The ``advance`` function of the driver module of ``text``, written if it is new."""
     stamp = hashlib.sha256(text.encode())
     stamp.update(__version__.encode())
     packages = sorted({"clawlike", *(".".join(m.split(".")[:2]) for m in modules)})
@@ -136,8 +145,7 @@ def _load_driver(text: str, modules: list[str]):
             stamp.update(f"{path}:{stat.st_mtime_ns}:{stat.st_size}".encode())
     name = f"clawlike_driver_{stamp.hexdigest()[:20]}"
     if name in sys.modules:
-        _LOADED[text] = sys.modules[name].advance
-        return _LOADED[text]
+        return sys.modules[name].advance
     path = driver_directory() / f"{name}.py"
     if not path.exists():
         partial = path.with_suffix(f".{os.getpid()}.tmp")
@@ -147,7 +155,6 @@ def _load_driver(text: str, modules: list[str]):
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module
     spec.loader.exec_module(module)
-    _LOADED[text] = module.advance
     return module.advance
 
 

@@ -9,7 +9,9 @@ solve, update, sources, window) is :class:`~clawlike.timeloop.simulation.Simulat
 
 from __future__ import annotations
 
+import importlib
 import os
+import sys
 import time as _time
 from collections.abc import Callable
 
@@ -157,9 +159,7 @@ class RunLoop:
         if getattr(self, "_compiled_stepper", False) is False:
             self._compiled_stepper = None
             if self._compiled:  # the driver's module is imported only for compiled runs
-                from clawlike.timeloop.compiled_step import build_stepper
-
-                self._compiled_stepper = build_stepper(self)
+                self._compiled_stepper = _driver_module().build_stepper(self)
         return self._compiled_stepper
 
     def _compiled_steps(self, stepper, target: float, t_end: float) -> bool:
@@ -246,6 +246,18 @@ class RunLoop:
                                               "gauges": self.gauges})
         summary.update(self.problem.summary(result))
         return result
+
+
+def _driver_module():
+    """:mod:`clawlike.timeloop.compiled_step`, its first import (once a process: loading
+    code, not running it) counted as compile time."""
+    module = sys.modules.get("clawlike.timeloop.compiled_step")
+    if module is None:
+        from clawlike.compile_time import counted
+
+        with counted():
+            module = importlib.import_module("clawlike.timeloop.compiled_step")
+    return module
 
 
 def progress_bar(total: float, start: float, enabled: bool, stops_itself: bool = False,

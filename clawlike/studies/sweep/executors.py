@@ -130,19 +130,21 @@ def _run_pool(
     workers: int,
     problem: str,
 ) -> Iterator[tuple[int, dict]]:
-    """Run the first member here, then the others in a pool forked from this process.
+    """Run one member here, then the others in a pool forked from this process.
 
-    The first member loads (or compiles) every kernel the members use, so workers
-    forked afterwards inherit them and none pays the cache load (0.3-0.5 s) itself.
-    The others go to the workers in ``tasks``' order, in tasks of :func:`chunk_size`
-    members, sized by the median run time of the members the workers have returned
-    (the first member's, in this process, includes its first-run costs); a few tasks
-    are kept queued per worker.
+    That member loads (or compiles) every kernel the members use, so workers forked
+    afterwards inherit them and none pays the cache load (0.3-0.5 s) itself. It is
+    the last of ``tasks`` (by :func:`_cost_order`, likely the cheapest: the workers
+    wait for it). The others go to the workers in ``tasks``' order, in tasks of
+    :func:`chunk_size` members, sized by the median run time of the members run so
+    far (``wall_time_s``, which leaves out the kernels' load); a few tasks are kept
+    queued per worker.
     """
-    first, rest = tasks[0], tasks[1:]
-    yield first[0], job(first[1])
+    first, rest = tasks[-1], tasks[:-1]
+    record = job(first[1])
+    seconds: list[float] = _run_seconds([record])
+    yield first[0], record
     pending = collections.deque(rest)
-    seconds: list[float] = []
     with _process_pool(workers, (problem, first[1])) as pool:
         queued: dict = {}
 
@@ -162,12 +164,17 @@ def _run_pool(
                     records = future.result()
                 except Exception as exc:  # noqa: BLE001 -- BrokenProcessPool and the like
                     records = [lost_record(values, exc) for _, values in chunk]
-                seconds += [r["summary"]["wall_time_s"] for r in records
-                            if isinstance(r.get("summary", {}).get("wall_time_s"), float)]
+                seconds += _run_seconds(records)
                 if pending:
                     submit()
                 for (flat, _), record in zip(chunk, records, strict=True):
                     yield flat, record
+
+
+def _run_seconds(records: list[dict]) -> list[float]:
+    """The run times of the members of ``records`` that ran [s]."""
+    return [r["summary"]["wall_time_s"] for r in records
+            if isinstance(r.get("summary", {}).get("wall_time_s"), float)]
 
 
 def dask():

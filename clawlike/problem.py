@@ -131,8 +131,8 @@ class Problem(abc.ABC):
 
     def __post_init__(self) -> None:
         type(self).check_is_dataclass()
-        for f in dataclasses.fields(self):
-            value = coerce_value(f.name, getattr(self, f.name), field_type(type(self), f))
+        for f, kind in _typed_fields(type(self)):
+            value = coerce_value(f.name, getattr(self, f.name), kind)
             object.__setattr__(self, f.name, value)
             check_range(f, value)
         self.validate()
@@ -178,7 +178,7 @@ class Problem(abc.ABC):
             The keys ``--set`` and :meth:`from_mapping` accept besides the run settings.
         """
         cls.check_is_dataclass()
-        return [f.name for f in dataclasses.fields(cls)]
+        return [f.name for f, _ in _typed_fields(cls)]
 
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any]) -> Problem:
@@ -273,6 +273,13 @@ class Problem(abc.ABC):
     def summary(self, result: Any) -> dict[str, Any]:
         """Extra scalars for the run summary."""
         return {}
+
+
+@functools.cache
+def _typed_fields(cls: type) -> tuple[tuple[dataclasses.Field, type], ...]:
+    """Each dataclass field of ``cls`` with its concrete type (read once per class: a
+    sweep builds a problem per member)."""
+    return tuple((f, field_type(cls, f)) for f in dataclasses.fields(cls))
 
 
 def checked_initial_state(problem: Problem, grid: Grid, components: tuple[str, ...],

@@ -94,7 +94,7 @@ class RunSettings:
     time_integrator: str = ""
 
     def __post_init__(self) -> None:
-        for name, kind in self.types().items():
+        for name, kind in _types(type(self)):
             value = getattr(self, name)
             if value is None and name in ("nx", "dx", "t_final", *_RESOLVED):
                 continue
@@ -114,7 +114,7 @@ class RunSettings:
     @classmethod
     def types(cls) -> dict[str, type]:
         """The Python type of each setting, from the annotations (``int | None`` -> int)."""
-        return {name: value_type(hint) for name, hint in type_hints(cls).items()}
+        return dict(_types(cls))
 
     def _resolve_t_final(self) -> None:
         """t_final defaults to the last output time (or 1 s); both given must agree."""
@@ -215,3 +215,9 @@ def _parse_times(value: Any, name: str = "output_times") -> tuple[float, ...]:
 def _field_names(cls: type) -> tuple[str, ...]:
     """The field names of a dataclass (read once per class: a sweep builds settings per member)."""
     return tuple(f.name for f in dataclasses.fields(cls))
+
+
+@functools.cache
+def _types(cls: type) -> tuple[tuple[str, type], ...]:
+    """(name, concrete type) of each annotated setting, read once per class."""
+    return tuple((name, value_type(hint)) for name, hint in type_hints(cls).items())

@@ -116,7 +116,30 @@ def configure(problem: str | type[Problem] | Problem, values: Mapping[str, Any] 
             # a user's nx replaces a default dx, and vice versa; a user's output_times
             # replace a default t_final (t_final is then the last output time)
             defaults.pop(other, None)
-    return instance, RunSettings(**{**defaults, **settings})
+    return instance, _run_settings({**defaults, **settings})
+
+
+#: The last :class:`RunSettings` built by :func:`configure` and the values it was built
+#: from: a sweep's members share their settings, and building them is about 80 µs of a
+#: member's 0.5 ms build. RunSettings is frozen and holds immutable values only.
+_LAST_SETTINGS: list = [None]
+
+
+def _run_settings(values: dict[str, Any]) -> RunSettings:
+    """``RunSettings(**values)``, the last one again when ``values`` are the same: same
+    names, types and ``repr`` (so ``1``, ``1.0`` and ``True``, or ``0.0`` and ``-0.0``,
+    are different values)."""
+    try:
+        key = tuple((name, type(value), repr(value)) for name, value in values.items())
+        hash(key)
+    except Exception:  # noqa: BLE001 -- a value without a usable repr: build it
+        return RunSettings(**values)
+    last = _LAST_SETTINGS[0]
+    if last is not None and last[0] == key:
+        return last[1]
+    settings = RunSettings(**values)
+    _LAST_SETTINGS[0] = (key, settings)
+    return settings
 
 
 def simulation(problem: str | type[Problem] | Problem, **values: Any) -> Simulation:

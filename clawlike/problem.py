@@ -39,6 +39,7 @@ from __future__ import annotations
 import abc
 import dataclasses
 import functools
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, ClassVar
@@ -131,10 +132,13 @@ class Problem(abc.ABC):
 
     def __post_init__(self) -> None:
         type(self).check_is_dataclass()
-        for f, kind in _typed_fields(type(self)):
-            value = coerce_value(f.name, getattr(self, f.name), kind)
-            object.__setattr__(self, f.name, value)
-            check_range(f, value)
+        for f, kind, constrained in _typed_fields(type(self)):
+            value = getattr(self, f.name)
+            if not _kept_as_given(value, kind):
+                value = coerce_value(f.name, value, kind)
+                object.__setattr__(self, f.name, value)
+            if constrained:
+                check_range(f, value)
         self.validate()
 
     def validate(self) -> None:
@@ -178,7 +182,7 @@ class Problem(abc.ABC):
             The keys ``--set`` and :meth:`from_mapping` accept besides the run settings.
         """
         cls.check_is_dataclass()
-        return [f.name for f, _ in _typed_fields(cls)]
+        return [f.name for f, *_ in _typed_fields(cls)]
 
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any]) -> Problem:
@@ -275,11 +279,27 @@ class Problem(abc.ABC):
         return {}
 
 
+#: Types whose values :func:`~clawlike.parameters.coerce_value` returns unchanged.
+_AS_GIVEN = (str, bool)
+
+
+def _kept_as_given(value: Any, kind: type) -> bool:
+    """Whether :func:`~clawlike.parameters.coerce_value` would return ``value`` itself:
+    a ``str`` or ``bool`` of that exact type, or a finite ``float`` (the common case of a
+    problem built from Python values; each call costs about 1.5 µs, 37 per problem)."""
+    return type(value) is kind and (kind in _AS_GIVEN
+                                    or (kind is float and math.isfinite(value)))
+
+#: The metadata keys :func:`~clawlike.parameters.check_range` reads.
+_RANGE_KEYS = ("minimum", "maximum", "choices")
+
+
 @functools.cache
-def _typed_fields(cls: type) -> tuple[tuple[dataclasses.Field, type], ...]:
-    """Each dataclass field of ``cls`` with its concrete type (read once per class: a
-    sweep builds a problem per member)."""
-    return tuple((f, field_type(cls, f)) for f in dataclasses.fields(cls))
+def _typed_fields(cls: type) -> tuple[tuple[dataclasses.Field, type, bool], ...]:
+    """Each dataclass field of ``cls``, its concrete type, and whether it has a range or
+    choices to check (read once per class: a sweep builds a problem per member)."""
+    return tuple((f, field_type(cls, f), any(f.metadata.get(k) is not None for k in _RANGE_KEYS))
+                 for f in dataclasses.fields(cls))
 
 
 def checked_initial_state(problem: Problem, grid: Grid, components: tuple[str, ...],

@@ -52,15 +52,29 @@ def lock_weights(
     >>> lo, hi, w.tolist()
     (0, 2, [1.0, 0.25])
     """
+    key = (centers, dx, start, width)
+    last = _LAST_LOCK[0]
+    if (last is not None and last[0][0] is centers and last[0][1:] == key[1:]
+            and not centers.flags.writeable):  # a grid's centres: they cannot change
+        lo, hi, weights = last[1]
+        return lo, hi, weights.copy()
     end = start + width
-    lo = int(np.searchsorted(centers, start - 0.5 * dx, side="right"))
-    hi = int(np.searchsorted(centers, end + 0.5 * dx, side="left"))
+    lo = int(centers.searchsorted(start - 0.5 * dx, side="right"))
+    hi = int(centers.searchsorted(end + 0.5 * dx, side="left"))
     left = np.maximum(centers[lo:hi] - 0.5 * dx, start)
     right = np.minimum(centers[lo:hi] + 0.5 * dx, end)
-    weights = np.clip((right - left) / dx, 0.0, 1.0)
-    keep = weights > 0.0
-    first, last = np.flatnonzero(keep)[[0, -1]] if keep.any() else (0, -1)
-    return lo + int(first), lo + int(last) + 1, weights[first : last + 1]
+    weights = np.minimum(np.maximum((right - left) / dx, 0.0), 1.0)
+    kept = (weights > 0.0).nonzero()[0]
+    first, final = (int(kept[0]), int(kept[-1])) if kept.size else (0, -1)
+    found = lo + first, lo + final + 1, weights[first : final + 1]
+    _LAST_LOCK[0] = (key, (found[0], found[1], found[2].copy()))
+    return found
+
+
+#: The last call of :func:`lock_weights` and its answer: a run's build asks three
+#: times for the same grid (the initial state, the monitor's and the rain's), about
+#: 70 µs each, once per member of a sweep.
+_LAST_LOCK: list = [None]
 
 
 @njit(cache=True)

@@ -184,6 +184,40 @@ def test_lock_weights_cover_exactly_x0():
         assert lo == 0
 
 
+def _lock_weights_by_definition(centers, dx, start, width):
+    """The covered fraction of each cell, one cell at a time (an independent reference)."""
+    end = start + width
+    fractions = [(min(c + 0.5 * dx, end) - max(c - 0.5 * dx, start)) / dx for c in centers]
+    covered = [k for k, f in enumerate(fractions) if f > 0.0]
+    lo, hi = covered[0], covered[-1] + 1
+    return lo, hi, [min(max(f, 0.0), 1.0) for f in fractions[lo:hi]]
+
+
+def test_lock_weights_remembered_for_a_grid_are_its_own_and_independent():
+    """Asked again for the same grid (a build asks three times), the answer is the same
+    (bitwise, and the per-cell definition's), and a caller's change to the weights it got
+    does not reach the next caller; a writeable array of centres is never remembered."""
+    grid = clawlike.Grid(0.0, 1.0, 333)
+    first = lock_weights(grid.centers, grid.dx, 0.0, 0.09)
+    lo, hi, reference = _lock_weights_by_definition(grid.centers, grid.dx, 0.0, 0.09)
+    assert first[:2] == (lo, hi) and first[2].tolist() == reference
+    first[2][:] = -1.0
+    again = lock_weights(grid.centers, grid.dx, 0.0, 0.09)
+    assert again[:2] == (lo, hi) and again[2].tolist() == reference
+    assert again[2].flags.writeable  # as a fresh answer (kernels take it)
+    again[2][:] = -1.0
+    third = lock_weights(grid.centers, grid.dx, 0.0, 0.09)
+    assert third[2].tolist() == reference
+    other = lock_weights(grid.centers, grid.dx, 0.0, 0.2)  # another lock on the same grid
+    assert other[2].sum() * grid.dx == pytest.approx(0.2, rel=1e-13)
+    centers = np.array(grid.centers)  # writeable: it could change between two calls
+    lock_weights(centers, grid.dx, 0.0, 0.09)
+    centers -= 0.05  # the lock now starts inside the domain: other cells, other weights
+    moved = lock_weights(centers, grid.dx, 0.0, 0.09)
+    expected = _lock_weights_by_definition(centers, grid.dx, 0.0, 0.09)
+    assert moved[:2] == expected[:2] and moved[2].tolist() == expected[2]
+
+
 # -- sedimentation ---------------------------------------------------------------------------
 def test_sedimentation_moves_ls_dt_where_thick_and_keeps_h_nonnegative():
     """Thick cells lose exactly L_s Δt to b; thin ones lose all (never h < 0); h + b conserved;

@@ -20,19 +20,30 @@ True
 from __future__ import annotations
 
 import contextlib
+import json
+import math
+import os
 import sys
 import threading
 import time
 from collections.abc import Iterator
+from pathlib import Path
 
-__all__ = ["CompileClock", "compile_seconds", "counted", "install", "COMPILE_ESTIMATE_S"]
+__all__ = ["CompileClock", "compile_message", "compile_seconds", "counted", "install",
+           "record_compile", "record_path", "recorded_compile_seconds", "COMPILE_ESTIMATE_S",
+           "RECORDED_FROM_S"]
 
-#: What compiling every kernel of a run takes on a 2-core machine [s] (measured for the
-#: collapse problems on a fresh install; the message says "about" this).
-COMPILE_ESTIMATE_S = 12
+#: What compiling every kernel of a run takes on a 2-core machine [s] (the flagship on a
+#: fresh cache: 28-36 s, session 12); the message says "about" this until this machine has
+#: compiled once (then it names the longest compile recorded here, :func:`record_path`).
+COMPILE_ESTIMATE_S = 30
+
+#: Compiles shorter than this [s] are not recorded (a test's, or one edited kernel's).
+RECORDED_FROM_S = 5.0
 
 _LOCK = threading.Lock()
-_STATE = {"seconds": 0.0, "installed": False, "announced": False}
+_STATE = {"seconds": 0.0, "installed": False, "announced": False, "compiling": False,
+          "compiled_seconds": 0.0}
 _DEPTH = threading.local()
 
 
@@ -49,20 +60,64 @@ class CompileClock:
 
     def __init__(self) -> None:
         self.start = compile_seconds()
+        self.compiled_start = _STATE["compiled_seconds"]
 
     def elapsed(self) -> float:
         return compile_seconds() - self.start
 
+    def compiled(self) -> float:
+        """The part of :meth:`elapsed` spent in Numba calls that compiled (not only loaded
+        from the cache) [s]."""
+        return _STATE["compiled_seconds"] - self.compiled_start
+
+
+def record_path() -> Path:
+    """The file that keeps the longest compile of this machine's processes [s] (JSON),
+    beside the kernel cache (:func:`clawlike.jit.cache_root`), across source versions."""
+    from clawlike.jit import cache_root
+
+    return cache_root() / "longest_compile.json"
+
+
+def recorded_compile_seconds() -> float | None:
+    """The longest compile recorded here [s], None when there is none (or it is unreadable)."""
+    try:
+        seconds = float(json.loads(record_path().read_text())["seconds"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    return seconds if math.isfinite(seconds) and seconds > 0 else None
+
+
+def record_compile(seconds: float) -> None:
+    """Keep ``seconds``, one run's compile time, if it is the longest yet here (and at
+    least :data:`RECORDED_FROM_S`); a failure to write is ignored."""
+    if not seconds >= RECORDED_FROM_S or seconds <= (recorded_compile_seconds() or 0.0):
+        return
+    path = record_path()
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        partial = path.with_name(f"{path.name}.{os.getpid()}.tmp")
+        partial.write_text(json.dumps({"seconds": round(seconds, 1)}))
+        os.replace(partial, path)
+    except OSError:
+        return
+
+
+def compile_message() -> str:
+    """The line announcing a first compile: the longest compile recorded on this machine,
+    else :data:`COMPILE_ESTIMATE_S` for a 2-core machine."""
+    recorded = recorded_compile_seconds()
+    expected = (f"up to about {recorded:.0f} s here" if recorded is not None
+                else f"about {COMPILE_ESTIMATE_S} s on a 2-core machine")
+    return f"clawlike: compiling kernels once, {expected} (later runs load them from the cache)"
+
 
 def _announce(quiet_env: str = "CLAWLIKE_QUIET_COMPILE") -> None:
     """One line on stderr at the first real compile of the process (not on cache loads)."""
-    import os
-
     if _STATE["announced"] or os.environ.get(quiet_env):
         return
     _STATE["announced"] = True
-    print(f"clawlike: compiling kernels once, about {COMPILE_ESTIMATE_S} s "
-          "(later runs load them from the cache)", file=sys.stderr, flush=True)
+    print(compile_message(), file=sys.stderr, flush=True)
 
 
 def install() -> None:
@@ -132,15 +187,20 @@ def _count_numba_calls(numba) -> None:
         if depth:
             return original(self, *args, **kws)
         _DEPTH.value = 1
+        _STATE["compiling"] = False
         start = time.perf_counter()
         try:
             return original(self, *args, **kws)
         finally:
             _DEPTH.value = 0
-            _STATE["seconds"] += time.perf_counter() - start
+            elapsed = time.perf_counter() - start
+            _STATE["seconds"] += elapsed
+            if _STATE["compiling"]:  # a real compile, not a cache load
+                _STATE["compiled_seconds"] += elapsed
 
     class _FirstCompile(event.Listener):
         def on_start(self, event_):
+            _STATE["compiling"] = True
             _announce()
 
         def on_end(self, event_):

@@ -288,12 +288,16 @@ def _package_directories(packages: tuple[str, ...]) -> list[Path]:
     return directories
 
 
+def cache_root() -> Path:
+    """``CLAWLIKE_CACHE_DIR``, default ``$XDG_CACHE_HOME/clawlike`` (``~/.cache/clawlike``)."""
+    return Path(os.environ.get("CLAWLIKE_CACHE_DIR") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "clawlike"))
+
+
 def kernel_cache_directory() -> Path | None:
-    """``CLAWLIKE_CACHE_DIR`` (default ``~/.cache/clawlike``) ``/numba/<source_key()>``,
-    created; None where it cannot be written (Numba then caches beside the sources)."""
-    root = os.environ.get("CLAWLIKE_CACHE_DIR") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "clawlike")
-    path = Path(root) / "numba" / source_key()
+    """:func:`cache_root` ``/numba/<source_key()>``, created; None where it cannot be
+    written (Numba then caches beside the sources)."""
+    path = cache_root() / "numba" / source_key()
     try:
         path.mkdir(parents=True, exist_ok=True)
         (path / ".writable").touch()  # its time says when this key was last used

@@ -187,6 +187,65 @@ def test_the_first_run_of_a_process_counts_the_drivers_load_as_compile_time():
     assert again == 0.0
 
 
+def test_the_compile_message_names_the_longest_compile_recorded_here(tmp_path, monkeypatch):
+    """Before any record the message gives the 2-core estimate; a run's compile time is
+    kept when it is the longest yet and at least RECORDED_FROM_S (a test's or one edited
+    kernel's short compile would understate a full one); an unreadable record is none."""
+    from clawlike import compile_time as ct
+
+    monkeypatch.setenv("CLAWLIKE_CACHE_DIR", str(tmp_path / "cache"))
+    assert ct.recorded_compile_seconds() is None
+    assert f"about {ct.COMPILE_ESTIMATE_S} s on a 2-core machine" in ct.compile_message()
+    ct.record_compile(ct.RECORDED_FROM_S - 0.1)
+    assert ct.recorded_compile_seconds() is None
+    ct.record_compile(33.26)
+    assert ct.recorded_compile_seconds() == 33.3
+    assert "compiling kernels once, up to about 33 s here" in ct.compile_message()
+    ct.record_compile(20.0)  # shorter: the longest stays
+    assert ct.recorded_compile_seconds() == 33.3
+    ct.record_compile(41.0)
+    assert ct.recorded_compile_seconds() == 41.0
+    ct.record_path().write_text("{not json")
+    assert ct.recorded_compile_seconds() is None
+    assert "2-core machine" in ct.compile_message()
+
+
+def test_a_run_that_compiled_records_its_compile_time(monkeypatch):
+    """run() hands its compile_time_s to record_compile when a kernel was compiled during
+    it (not only loaded from the cache), and not otherwise."""
+    from clawlike import compile_time as ct
+    from clawlike.api import simulation
+
+    recorded = []
+    monkeypatch.setattr(ct, "record_compile", recorded.append)
+    simulation("dam-break", nx=40, t_final=0.05).run()  # compiles them on a fresh machine
+    recorded.clear()
+    simulation("dam-break", nx=40, t_final=0.05).run()
+    assert recorded == []  # every kernel already there
+    sim = simulation("dam-break", nx=40, t_final=0.05)
+    monkeypatch.setattr(sim._compile_clock, "compiled", lambda: 2.5)
+    result = sim.run()
+    assert recorded == [result.summary["compile_time_s"]]
+
+
+def test_the_clock_tells_a_compile_from_a_cache_load():
+    """CompileClock.compiled counts Numba calls that compiled: a new function's first call
+    does, its second call (the same types) does not add anything."""
+    import numba
+
+    from clawlike.compile_time import CompileClock, install
+
+    install()
+    add_one = numba.njit(lambda x: x + 1)  # no cache: its first call compiles
+    clock = CompileClock()
+    add_one(1)
+    compiled = clock.compiled()
+    assert compiled > 0.0
+    assert compiled <= clock.elapsed()
+    add_one(2)
+    assert clock.compiled() == compiled
+
+
 def test_first_compile_of_a_process_is_announced_once(tmp_path):
     """A real compile (not a cache load) prints one line on stderr, once per process."""
     env = {k: v for k, v in os.environ.items() if k != "CLAWLIKE_QUIET_COMPILE"}

@@ -67,9 +67,9 @@ def kernel_name(kernel) -> tuple[str, str] | None:
 
 def driver_directory() -> Path:
     """Where generated drivers (and Numba's cache of them) live; created if needed."""
-    root = os.environ.get("CLAWLIKE_CACHE_DIR") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "clawlike")
-    path = Path(root) / "drivers"
+    from clawlike.jit import cache_root
+
+    path = cache_root() / "drivers"
     try:
         path.mkdir(parents=True, exist_ok=True)
         probe = path / ".writable"

@@ -103,6 +103,10 @@ class RunLoop:
             if bar is not None:
                 bar.close()
         wall = _time.perf_counter() - wall0 - (self._compile_clock.elapsed() - compile0)
+        if self._compile_clock.compiled():  # what the next first compile here may take
+            from clawlike.compile_time import record_compile
+
+            record_compile(self._compile_clock.elapsed())
         return self._result(*store, wall)
 
     def _next_output(self, schedule: list[float]) -> float | None:

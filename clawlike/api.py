@@ -112,7 +112,7 @@ def configure(problem: str | type[Problem] | Problem, values: Mapping[str, Any] 
         instance = cls.from_mapping(params)
     defaults = {k: v for k, v in instance.defaults.items() if k in RunSettings.names()}
     for given, other in (("nx", "dx"), ("dx", "nx"), ("output_times", "t_final")):
-        if settings.get(given) not in (None, "", ()):
+        if _given(settings.get(given)):
             # a user's nx replaces a default dx, and vice versa; a user's output_times
             # replace a default t_final (t_final is then the last output time)
             defaults.pop(other, None)
@@ -126,20 +126,37 @@ _LAST_SETTINGS: list = [None]
 
 
 def _run_settings(values: dict[str, Any]) -> RunSettings:
-    """``RunSettings(**values)``, the last one again when ``values`` are the same: same
-    names, types and ``repr`` (so ``1``, ``1.0`` and ``True``, or ``0.0`` and ``-0.0``,
-    are different values)."""
-    try:
-        key = tuple((name, type(value), repr(value)) for name, value in values.items())
-        hash(key)
-    except Exception:  # noqa: BLE001 -- a value without a usable repr: build it
+    """``RunSettings(**values)``, the last one again when ``values`` are the same: plain
+    values (:func:`_plain`) of the same names, types and ``repr`` (so ``1``, ``1.0`` and
+    ``True``, or ``0.0`` and ``-0.0``, are different values). Anything else (an array, a
+    generator, a NumPy scalar) is built afresh: its ``repr`` may not say what it holds."""
+    if not all(_plain(value) for value in values.values()):
         return RunSettings(**values)
+    key = tuple((name, type(value), repr(value)) for name, value in values.items())
     last = _LAST_SETTINGS[0]
     if last is not None and last[0] == key:
         return last[1]
     settings = RunSettings(**values)
     _LAST_SETTINGS[0] = (key, settings)
     return settings
+
+
+def _plain(value: Any) -> bool:
+    """Whether ``value`` is None, an exact int, float, str or bool, or a tuple or list of
+    such values: whose ``repr`` gives the value exactly."""
+    if value is None or type(value) in (int, float, str, bool):
+        return True
+    return type(value) in (tuple, list) and all(_plain(item) for item in value)
+
+
+def _given(value: Any) -> bool:
+    """Whether a setting was given: not None, and not an empty text, sequence or array."""
+    if value is None:
+        return False
+    if isinstance(value, str | tuple | list):
+        return len(value) > 0
+    size = getattr(value, "size", None)  # an array (output times given as one)
+    return size is None or size > 0
 
 
 def simulation(problem: str | type[Problem] | Problem, **values: Any) -> Simulation:

@@ -52,12 +52,12 @@ def lock_weights(
     >>> lo, hi, w.tolist()
     (0, 2, [1.0, 0.25])
     """
-    key = (centers, dx, start, width)
+    centers = np.asarray(centers)
     last = _LAST_LOCK[0]
-    if (last is not None and last[0][0] is centers and last[0][1:] == key[1:]
-            and not centers.flags.writeable):  # a grid's centres: they cannot change
-        lo, hi, weights = last[1]
-        return lo, hi, weights.copy()
+    if last is not None and last[0] is centers and last[1] == (dx, start, width):
+        (lo, hi, weights), (low, high, near) = last[2], last[3]
+        if np.array_equal(centers[low:high], near):
+            return lo, hi, weights.copy()
     end = start + width
     lo = int(centers.searchsorted(start - 0.5 * dx, side="right"))
     hi = int(centers.searchsorted(end + 0.5 * dx, side="left"))
@@ -67,13 +67,17 @@ def lock_weights(
     kept = (weights > 0.0).nonzero()[0]
     first, final = (int(kept[0]), int(kept[-1])) if kept.size else (0, -1)
     found = lo + first, lo + final + 1, weights[first : final + 1]
-    _LAST_LOCK[0] = (key, (found[0], found[1], found[2].copy()))
+    low, high = max(lo - 1, 0), hi + 1  # the centres that decide lo, hi and the weights
+    _LAST_LOCK[0] = (centers, (dx, start, width), (found[0], found[1], found[2].copy()),
+                     (low, high, centers[low:high].copy()))
     return found
 
 
 #: The last call of :func:`lock_weights` and its answer: a run's build asks three
 #: times for the same grid (the initial state, the monitor's and the rain's), about
-#: 70 µs each, once per member of a sweep.
+#: 70 µs each, once per member of a sweep. The answer is reused for the same array
+#: (by identity) only where its centres around the lock are still the same values:
+#: with increasing centres those decide ``lo``, ``hi`` and the weights.
 _LAST_LOCK: list = [None]
 
 

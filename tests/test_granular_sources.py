@@ -216,6 +216,14 @@ def test_lock_weights_remembered_for_a_grid_are_its_own_and_independent():
     moved = lock_weights(centers, grid.dx, 0.0, 0.09)
     expected = _lock_weights_by_definition(centers, grid.dx, 0.0, 0.09)
     assert moved[:2] == expected[:2] and moved[2].tolist() == expected[2]
+    base = np.array(grid.centers)  # a read-only view of an array changed in place
+    view = base.view()
+    view.flags.writeable = False
+    lock_weights(view, grid.dx, 0.0, 0.09)
+    base -= 0.05
+    assert lock_weights(view, grid.dx, 0.0, 0.09)[:2] == expected[:2]
+    listed = lock_weights(list(grid.centers), grid.dx, 0.0, 0.09)  # a list, as before
+    assert listed[:2] == (lo, hi) and listed[2].tolist() == reference
 
 
 # -- sedimentation ---------------------------------------------------------------------------

@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -42,6 +43,14 @@ def _outcome(build):
         return "error", str(exc)
 
 
+class Text(str):
+    """A str subclass: not kept as given, coerced as any other text."""
+
+
+class Number(float):
+    """A float subclass: coerced to a plain float."""
+
+
 ANY_VALUE = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True),
     st.sampled_from([math.inf, -math.inf, math.nan, -0.0]),
@@ -49,6 +58,10 @@ ANY_VALUE = st.one_of(
     st.booleans(),
     st.sampled_from(["0.3", "1e-3", "-2", "inf", "nan", "yes", "off", "none", "abc", ""]),
     st.text(max_size=4),
+    st.floats(allow_nan=True, allow_infinity=True).map(np.float64),
+    st.integers(min_value=-10**6, max_value=10**6).map(np.int64),
+    st.booleans().map(np.bool_),
+    st.sampled_from([Text("0.5"), Text("hllc"), Number(0.25), Number(math.inf)]),
 )
 
 
@@ -76,6 +89,35 @@ def test_a_problem_built_from_values_equals_the_rule_applied_field_by_field(name
         assert type(value) is type(same), key
         if isinstance(value, float) and math.isnan(value):
             assert math.isnan(same)
+
+
+def test_settings_are_reused_only_for_plain_values_given_again():
+    """The same plain values give the same RunSettings object; values whose repr may not
+    say what they hold (arrays, generators, NumPy scalars) are built afresh each time."""
+    _, first = configure("dam-break", {"nx": 40, "output_times": [0.1, 0.2]})
+    _, again = configure("dam-break", {"nx": 40, "output_times": [0.1, 0.2]})
+    assert again is first
+    gauges = np.array([1.0, 2.5])
+    _, before = configure("dam-break", {"nx": 40, "gauges": gauges})
+    gauges[1] = 2.5000000001  # the same repr, another value
+    _, after = configure("dam-break", {"nx": 40, "gauges": gauges})
+    assert before.gauges == (1.0, 2.5) and after.gauges == (1.0, 2.5000000001)
+    _, one = configure("dam-break", {"nx": 40, "output_times": (t for t in (0.1, 0.2))})
+    _, other = configure("dam-break", {"nx": 40, "output_times": (t for t in (0.3, 0.4))})
+    assert one.output_times == (0.1, 0.2) and other.output_times == (0.3, 0.4)
+    long = np.linspace(0.1, 5.0, 2000)
+    _, first_long = configure("dam-break", {"nx": 40, "output_times": long})
+    _, second_long = configure("dam-break", {"nx": 40, "output_times": long[:-1]})
+    assert first_long.t_final == 5.0 and second_long.t_final == long[-2]
+
+
+def test_numpy_values_of_nx_dx_and_output_times_are_given_values():
+    """A NumPy scalar dx or an array of output times is a given value (it replaces the
+    problem's default nx or t_final), not an error of ambiguous truth."""
+    _, settings = configure("dam-break", {"dx": np.float64(0.1)})
+    assert settings.dx == 0.1 and settings.nx is None
+    _, settings = configure("dam-break", {"output_times": np.array([0.25, 0.5])})
+    assert settings.output_times == (0.25, 0.5) and settings.t_final == 0.5
 
 
 def test_settings_given_again_are_the_same_and_others_are_built():

@@ -432,6 +432,32 @@ def _fails_with_h_left_3(problem, values, fields=()):
     return run_member(problem, changed, fields)
 
 
+def test_the_member_run_before_the_fork_is_the_cheapest_one_that_builds(monkeypatch):
+    """The parent runs one member before it forks the workers, to load the kernels they
+    inherit: the cheapest member that can be built, not one that fails at once (which
+    loads nothing); the members that cannot be built go first, and report early."""
+    from clawlike.studies.sweep import executors
+    from clawlike.studies.sweep.plan import make_plan
+
+    plan = make_plan("dam-break", {"nx": [-1, 80, 20, 40]}, {"t_final": 0.05}, ())
+    tasks = [(flat, plan.member_values(flat)) for flat in range(plan.size)]
+    ordered = executors._cost_order(plan, tasks)
+    assert [flat for flat, _ in ordered] == [0, 1, 3, 2]  # nx = -1 first, then 80, 40, 20
+    ran_here = []
+    real = executors._process_pool
+
+    def pool(workers, warm_up):
+        ran_here.append(list(seen))  # what this process ran before the pool
+        return real(workers, warm_up)
+
+    seen = []
+    monkeypatch.setattr(executors, "_process_pool", pool)
+    for flat, record in executors.executor(plan, tasks, 2, None):
+        seen.append((flat, record["error"]))
+    assert ran_here == [[(2, "")]]  # nx = 20, built and run here
+    assert dict(seen)[0].startswith("ClawlikeInputError")
+
+
 def test_a_resume_whose_every_member_failed_leaves_no_earlier_file(tmp_path, monkeypatch):
     # members lost with a worker keep the file and its member directory; when --resume then
     # runs them and they fail too, every member failed: the earlier file (whose lost members

@@ -134,17 +134,15 @@ def _run_pool(
 
     That member loads (or compiles) every kernel the members use, so workers forked
     afterwards inherit them and none pays the cache load (0.3-0.5 s) itself. It is
-    the last of ``tasks`` (by :func:`_cost_order`, likely the cheapest: the workers
-    wait for it). The others go to the workers in ``tasks``' order, in tasks of
-    :func:`chunk_size` members, sized by the median run time of the members run so
-    far (``wall_time_s``, which leaves out the kernels' load); a few tasks are kept
-    queued per worker.
+    the last of ``tasks`` (by :func:`_cost_order`, likely the cheapest member that
+    builds: the workers wait for it). The others go to the workers in ``tasks``'
+    order, in tasks of :func:`chunk_size` members, sized by the median run time of
+    the members the workers have returned; a few tasks are kept queued per worker.
     """
     first, rest = tasks[-1], tasks[:-1]
-    record = job(first[1])
-    seconds: list[float] = _run_seconds([record])
-    yield first[0], record
+    yield first[0], job(first[1])
     pending = collections.deque(rest)
+    seconds: list[float] = []  # the workers' (this member is likely the cheapest)
     with _process_pool(workers, (problem, first[1])) as pool:
         queued: dict = {}
 
@@ -244,20 +242,23 @@ def _run_dask(
 
 
 def _cost_order(plan: SweepPlan, tasks: list[tuple[int, dict]]) -> list[tuple[int, dict]]:
-    """Likely longest members first (fewer idle workers at the end).
+    """Members that cannot be built first (they fail at once, and report early), then
+    likely longest members first (fewer idle workers at the end): the last is the
+    cheapest member that builds, the one :func:`_run_pool` runs before the fork.
 
     The cost is not known before a run; the order is by cells (more cells,
     longer run), then last member first: sweeps usually list values ascending,
     and larger values (taller columns, longer channels) usually run longer.
     """
-    def cells(values: dict) -> int:
+    def cost(task: tuple[int, dict]) -> tuple[int, int, int]:
         try:
-            problem, settings = configure(plan.problem, values)
-            return problem.grid(settings.nx, settings.dx).num_cells
+            problem, settings = configure(plan.problem, task[1])
+            cells = problem.grid(settings.nx, settings.dx).num_cells
         except Exception:  # noqa: BLE001 -- the member will report it
-            return 0
+            return (0, 0, -task[0])
+        return (1, -cells, -task[0])
 
-    return sorted(tasks, key=lambda task: (-cells(task[1]), -task[0]))
+    return sorted(tasks, key=cost)
 
 
 def executor(

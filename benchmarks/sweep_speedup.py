@@ -17,7 +17,9 @@ that member's run time), the fastest of ``--repeat`` runs of each command. Targe
 that, plus the start-up. Beside it: the same ratio of the medians of the runs (the
 start-up's spread counts as overhead in the fastest-of-N one), and the floor of any
 2-process pool of these members, a fork pool whose two workers each build and run half of
-them with ``clawlike.simulation(...).run()`` in one task.
+them with ``clawlike.simulation(...).run()`` in one task. The commands run without
+``PYTHONDONTWRITEBYTECODE`` (this project's sessions set it): the first writes the
+modules' bytecode, as a user's Python does.
 """
 
 from __future__ import annotations
@@ -62,8 +64,10 @@ def cli_sweep(vary: list[str], workdir: Path, name: str) -> tuple[float, float]:
     cmd = [str(Path(sys.executable).parent / "clawlike"), "sweep", PROBLEM, *vary,
            *[arg for key, value in MAP_FIXED.items() for arg in ("--set", f"{key}={value}")],
            "--workers", "2", "-o", str(out), "--quiet", "--overwrite"]
+    env = dict(os.environ)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)  # bytecode written, as a user's Python does
     start = time.perf_counter()
-    subprocess.run(cmd, check=True, capture_output=True)
+    subprocess.run(cmd, check=True, capture_output=True, env=env)
     wall = time.perf_counter() - start
     with xr.open_dataset(out) as ds:
         return wall, float(ds["wall_time_s"].sum())
@@ -114,6 +118,7 @@ def user_sweep(markdown: str | None, repeat: int) -> None:
     load_before = load()
     ones, maps = [], []
     with tempfile.TemporaryDirectory() as tmp:
+        cli_sweep(["--vary", "mu=0.4"], Path(tmp), "one.nc")  # untimed: writes the bytecode
         for _ in range(repeat):
             ones.append(cli_sweep(["--vary", "mu=0.4"], Path(tmp), "one.nc"))
             maps.append(cli_sweep([arg for name, values in MAP_VARY.items()

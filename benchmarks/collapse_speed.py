@@ -263,7 +263,9 @@ def startup_table(fresh: bool) -> str:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7)
-    parser.add_argument("--markdown", default=str(HERE / "results" / "collapse_speed.md"))
+    parser.add_argument("--markdown", default=None,
+                        help="write the tables here (e.g. benchmarks/results/collapse_speed.md, "
+                             "which holds the measurements of earlier sessions: it is replaced)")
     parser.add_argument("--fresh-compile", action="store_true",
                         help="also time the first run's compile in empty caches (minutes)")
     args = parser.parse_args(argv)

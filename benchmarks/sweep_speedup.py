@@ -8,6 +8,7 @@ first. Prints the two wall times, their ratio, the machine load (``/proc/loadavg
 before and after, and checks that both sweeps hold the same numbers.
 
     python benchmarks/sweep_speedup.py [--repeat 1] [--markdown benchmarks/results/sweep_speedup.md]
+    python benchmarks/sweep_speedup.py --user [--repeat 7]
 
 With ``--user``, the issue-#11 measure instead: the 200-member μ–L_s sweep at Δx = 2 mm run
 as a user runs it, ``clawlike sweep sedimenting-collapse --vary mu=0.3:0.5:20 --vary
@@ -168,14 +169,16 @@ def user_sweep(markdown: str | None, repeat: int) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=1, help="best of this many timings")
+    parser.add_argument("--repeat", type=int, default=None,
+                        help="best of this many timings (default 1; 7 with --user)")
     parser.add_argument("--markdown", help="write the result table here")
     parser.add_argument("--user", action="store_true",
                         help="the 200-member command-line sweep of issue #11 instead")
     args = parser.parse_args()
     if args.user:
-        user_sweep(args.markdown, max(args.repeat, 1))
+        user_sweep(args.markdown, max(args.repeat or 7, 1))
         return
+    args.repeat = max(args.repeat or 1, 1)
 
     clawlike.run(PROBLEM, dx=0.05)  # load the compiled kernels before any timing
     load_before = load()

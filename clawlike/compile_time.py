@@ -34,8 +34,8 @@ __all__ = ["CompileClock", "compile_message", "compile_seconds", "counted", "ins
            "RECORDED_FROM_S"]
 
 #: What compiling every kernel of a run takes on a 2-core machine [s] (the flagship on a
-#: fresh cache: 28-36 s, session 12); the message says "about" this until this machine has
-#: compiled once (then it names the longest compile recorded here, :func:`record_path`).
+#: fresh cache: 28-36 s, session 12); the message says "about" this, and names the longest
+#: compile of one run recorded on this machine (:func:`record_path`).
 COMPILE_ESTIMATE_S = 30
 
 #: Compiles shorter than this [s] are not recorded (a test's, or one edited kernel's).
@@ -104,12 +104,13 @@ def record_compile(seconds: float) -> None:
 
 
 def compile_message() -> str:
-    """The line announcing a first compile: the longest compile recorded on this machine,
-    else :data:`COMPILE_ESTIMATE_S` for a 2-core machine."""
+    """The line announcing a first compile: :data:`COMPILE_ESTIMATE_S` for a 2-core
+    machine, and the longest compile of one run recorded on this one (a fact, not a
+    bound: a run whose kernels were partly cached compiled less than a fresh one)."""
     recorded = recorded_compile_seconds()
-    expected = (f"up to about {recorded:.0f} s here" if recorded is not None
-                else f"about {COMPILE_ESTIMATE_S} s on a 2-core machine")
-    return f"clawlike: compiling kernels once, {expected} (later runs load them from the cache)"
+    here = f"; the longest here so far: {recorded:.0f} s" if recorded is not None else ""
+    return (f"clawlike: compiling kernels once, about {COMPILE_ESTIMATE_S} s on a 2-core "
+            f"machine{here} (later runs load them from the cache)")
 
 
 def _announce(quiet_env: str = "CLAWLIKE_QUIET_COMPILE") -> None:

@@ -91,7 +91,7 @@ def test_round_trip_is_bitwise(outputs, problem):
     memory = result.to_dataset()
     for attrs in (ds.attrs, memory.attrs):  # differ by the command and the wall time
         for key in ("history", "summary", "summary_wall_time_s", "summary_ns_per_cell_step",
-                    "summary_compile_time_s"):
+                    "summary_compile_time_s", "summary_output_time_s"):
             attrs.pop(key)
     xr.testing.assert_identical(ds, memory)
 

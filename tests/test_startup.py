@@ -200,14 +200,36 @@ def test_the_compile_message_names_the_longest_compile_recorded_here(tmp_path, m
     assert ct.recorded_compile_seconds() is None
     ct.record_compile(33.26)
     assert ct.recorded_compile_seconds() == 33.3
-    assert "compiling kernels once, up to about 33 s here" in ct.compile_message()
+    assert ct.compile_message() == (
+        f"clawlike: compiling kernels once, about {ct.COMPILE_ESTIMATE_S} s on a 2-core machine;"
+        " the longest here so far: 33 s (later runs load them from the cache)")
     ct.record_compile(20.0)  # shorter: the longest stays
     assert ct.recorded_compile_seconds() == 33.3
     ct.record_compile(41.0)
     assert ct.recorded_compile_seconds() == 41.0
     ct.record_path().write_text("{not json")
     assert ct.recorded_compile_seconds() is None
-    assert "2-core machine" in ct.compile_message()
+    assert "the longest here" not in ct.compile_message()
+
+
+def test_the_writers_time_is_output_time_not_run_time(monkeypatch):
+    """What on_frame (the file writer) takes is the summary's output_time_s, left out of
+    wall_time_s and ns_per_cell_step: on a clock that moves only inside on_frame, the run
+    takes no time and the output 2 s per frame."""
+    from clawlike.api import simulation
+    from clawlike.timeloop import loop
+
+    simulation("dam-break", nx=40, t_final=0.05, frames=3).run()  # kernels loaded
+    clock = _Clock()
+    monkeypatch.setattr(loop, "_time", clock)
+
+    def write(sim):
+        clock.now += 2.0
+
+    summary = simulation("dam-break", nx=40, t_final=0.05, frames=3).run(on_frame=write).summary
+    assert summary["output_time_s"] == 2.0 * 4  # the initial frame and three more
+    assert summary["wall_time_s"] == 0.0 and summary["ns_per_cell_step"] == 0.0
+    assert simulation("dam-break", nx=40, t_final=0.05).run().summary["output_time_s"] == 0.0
 
 
 def test_a_run_that_compiled_records_its_compile_time(monkeypatch):

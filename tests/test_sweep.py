@@ -173,7 +173,22 @@ def test_resume_refuses_a_different_sweep(tmp_path, capsys):
     assert main([*args, "--vary", "a=3", "--keep-members"]) == 0
     assert main([*args, "--vary", "a=3", "--resume"]) == 0  # done: nothing to run
     assert main([*args, "--vary", "a=4", "--resume"]) == 2
-    assert "holds a different sweep" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "holds a different sweep" in err
+    assert "(vary a: [3.0] there, [4.0] here)" in err  # what differs
+    assert main([*args, "--vary", "a=3", "--set", "Ls=0.1", "--resume"]) == 2
+    assert "(fixed Ls: not given there, 0.1 here)" in capsys.readouterr().err
+
+
+def test_a_single_varied_value_is_a_one_member_axis():
+    """A number, or a NumPy scalar, given as a varied key's values is one value (as one
+    text value is), not a TypeError."""
+    values = {"nx": 20, "t_final": 0.05}
+    for given in (2.0, np.float64(2.0)):
+        ds = sweep("dam-break", {"h_left": given}, values, workers=1)
+        assert ds["h_left"].values.tolist() == [2.0]
+    both = sweep("dam-break", {"h_left": np.array([2.0, 3.0])}, values, workers=1)
+    assert both["h_left"].values.tolist() == [2.0, 3.0]
 
 
 def test_resume_refuses_members_of_another_numerics_version(tmp_path, capsys):

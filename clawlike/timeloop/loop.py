@@ -81,13 +81,15 @@ class RunLoop:
         ----------
         on_frame : callable, optional
             Called as ``on_frame(self)`` after each frame is recorded (the
-            writer uses it to flush each frame to disk).
+            writer uses it to flush each frame to disk). The time it takes is
+            the summary's ``output_time_s``, not part of ``wall_time_s``.
         progress : bool
             Show a progress bar on stderr for runs longer than about a second.
         """
         schedule = self.settings.output_schedule()
         store: tuple[list, list, list, list] = ([], [], [], [])  # times, q, aux, diagnostics
         wall0, compile0 = _time.perf_counter(), self._compile_clock.elapsed()
+        self._output_seconds = 0.0  # in on_frame (the writer), left out of wall_time_s
         self._start_observers()
         bar = progress_bar(schedule[-1], self.t, progress, self.monitor is not None)
         stopped = False
@@ -102,7 +104,8 @@ class RunLoop:
         finally:
             if bar is not None:
                 bar.close()
-        wall = _time.perf_counter() - wall0 - (self._compile_clock.elapsed() - compile0)
+        wall = (_time.perf_counter() - wall0 - (self._compile_clock.elapsed() - compile0)
+                - self._output_seconds)
         if self._compile_clock.compiled():  # what the next first compile here may take
             from clawlike.compile_time import record_compile
 
@@ -126,8 +129,11 @@ class RunLoop:
         frames_aux.append(self.aux.copy())
         diags.append(self.frame_diagnostics())
         self.frame_index += 1
-        if on_frame is not None:
+        if on_frame is not None:  # its time is output_time_s (less any compile in it)
+            start, compiled = _time.perf_counter(), self._compile_clock.elapsed()
             on_frame(self)
+            spent = _time.perf_counter() - start - (self._compile_clock.elapsed() - compiled)
+            self._output_seconds = getattr(self, "_output_seconds", 0.0) + spent
 
     #: Advance by the compiled step driver (:mod:`clawlike.timeloop.compiled_step`) when
     #: every part of the run has a compiled form: True wherever it can, False never (the
@@ -234,7 +240,8 @@ class RunLoop:
         summary = {"problem": self.problem.name, "solver": self.solver_name,
                    "t_final_s": float(self.t), "wall_time_s": wall, "steps": self.steps,
                    "rejected_steps": self.rejected, "cells": self.grid.num_cells,
-                   "dx_m": self.grid.dx, "compile_time_s": self._compile_clock.elapsed()}
+                   "dx_m": self.grid.dx, "compile_time_s": self._compile_clock.elapsed(),
+                   "output_time_s": getattr(self, "_output_seconds", 0.0)}
         summary["ns_per_cell_step"] = (1e9 * wall / (self.steps * self.grid.num_cells)
                                        if self.steps else float("nan"))
         if self.monitor is not None:

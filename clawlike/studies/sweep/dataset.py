@@ -28,7 +28,7 @@ __all__ = ["MACHINE_DEPENDENT", "SUMMARY_METADATA", "assemble", "assemble_plain"
 
 
 #: Variables that depend on the machine and executor, not on the member's values.
-MACHINE_DEPENDENT = ("wall_time_s", "ns_per_cell_step", "compile_time_s")
+MACHINE_DEPENDENT = ("wall_time_s", "ns_per_cell_step", "compile_time_s", "output_time_s")
 
 
 #: units and long_name of the summary scalars clawlike's problems report.
@@ -36,6 +36,7 @@ SUMMARY_METADATA: dict[str, tuple[str, str]] = {
     "t_final_s": ("s", "simulated time reached (the run's end)"),
     "wall_time_s": ("s", "wall-clock time of the run (machine and executor dependent)"),
     "compile_time_s": ("s", "time spent compiling kernels or loading them from the cache"),
+    "output_time_s": ("s", "time spent handing frames to the output writer (not in wall_time_s)"),
     "steps": ("1", "accepted time steps"),
     "rejected_steps": ("1", "rejected and retaken time steps"),
     "cells": ("1", "number of grid cells"),

@@ -214,7 +214,27 @@ def configuration_mismatch(where: Path | str, stored: Any, config: dict[str, Any
         return (f"{where} holds a sweep of the same arguments made by {recorded(stored)}; "
                 f"this is {recorded(config)}, whose members could differ from those: drop "
                 "--resume and add --overwrite to run it again")
-    return otherwise
+    differences = _differences(stored, config) if isinstance(stored, dict) else []
+    return otherwise + (f" ({'; '.join(differences)})" if differences else "")
+
+
+def _differences(stored: dict[str, Any], config: dict[str, Any], limit: int = 3) -> list[str]:
+    """What differs between a stored sweep configuration and this one, as
+    ``"fixed h_right: 1.0 there, 2.0 here"`` (the first ``limit``)."""
+    found = []
+    for key in dict.fromkeys([*stored, *config]):
+        there, here = stored.get(key), config.get(key)
+        if isinstance(there, dict) and isinstance(here, dict):
+            found += [f"{key} {name}: {_shown(there, name)} there, {_shown(here, name)} here"
+                      for name in dict.fromkeys([*there, *here])
+                      if there.get(name) != here.get(name)]
+        elif there != here:
+            found.append(f"{key}: {there!r} there, {here!r} here")
+    return found[:limit]
+
+
+def _shown(values: dict[str, Any], name: str) -> str:
+    return repr(values[name]) if name in values else "not given"
 
 
 def prepare_output(

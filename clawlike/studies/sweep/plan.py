@@ -128,7 +128,7 @@ def make_plan(
             raise ClawlikeInputError(f"--vary: {exc}") from None
         if key in values:
             raise ClawlikeInputError(f"{key!r} is both varied (--vary) and fixed (--set)")
-        items = parse_values(key, given.strip()) if isinstance(given, str) else list(given)
+        items = _items(key, given)
         if not items:
             raise ClawlikeInputError(f"--vary {key}: empty list of values")
         converted = [_coerce(kinds, key, v) for v in items]
@@ -138,6 +138,16 @@ def make_plan(
         lists.append(tuple(converted))
     fixed = {k: _coerce(kinds, k, v) for k, v in values.items()}
     return SweepPlan(cls.name, tuple(names), tuple(lists), fixed, tuple(fields))
+
+
+def _items(key: str, given: Any) -> list[Any]:
+    """The values of one varied key: a ``"start:stop:count"`` or ``"v1,v2"`` text, any
+    iterable of values (a list, a NumPy array), or one value alone (a number, a bool)."""
+    if isinstance(given, str):
+        return parse_values(key, given.strip())
+    if getattr(given, "ndim", None) == 0 or not hasattr(given, "__iter__"):
+        return [given.item() if hasattr(given, "item") else given]  # np.float64(2.0), 2.0
+    return list(given)
 
 
 def parse_vary_options(items: Sequence[str]) -> dict[str, list[Any]]:

@@ -157,9 +157,10 @@ def test_a_build_with_settings_serves_runs_like_it(library_env, tmp_path):
     """`--set` builds for runs other than the defaults: a dry-bed dam break by
     hydrostatic-hll is then served; the status names what it was built for."""
     env = dict(library_env, CLAWLIKE_CACHE_DIR=str(tmp_path / "cache"))
+    loud = {k: v for k, v in env.items() if k != "CLAWLIKE_QUIET_COMPILE"}  # as a user's
     built = subprocess.run([*CLAWLIKE, "ahead", "dam-break", "--set", "h_right=0", "--set",
-                            "solver=hydrostatic-hll"], env=env, capture_output=True, text=True,
-                           timeout=600)
+                            "solver=hydrostatic-hll"], env=loud, capture_output=True,
+                           text=True, timeout=600)
     assert built.returncode == 0, built.stderr
     assert "compiling kernels once" not in built.stderr  # a build says what it compiles
     status = subprocess.run([*CLAWLIKE, "ahead", "--status"], env=env, capture_output=True,

@@ -216,7 +216,8 @@ def build_library(problems: Sequence[str], *, runs: Callable[[str], bool] | None
     digest = hashlib.sha1(f"{cache.name}{time.time_ns()}".encode()).hexdigest()[:10]
     scratch = Path(tempfile.mkdtemp(dir=cache, prefix="ahead-build-"))
     try:
-        manifest = _compile_modules(exports, scratch, f"clawlike_ahead_{digest}", log)
+        with _environment({QUIET: "1"}):
+            manifest = _compile_modules(exports, scratch, f"clawlike_ahead_{digest}", log)
         manifest["problems"] = list(problems)
         (scratch / "manifest.json").write_text(json.dumps(manifest, indent=1))
         _replace_directory(scratch, target)
@@ -227,14 +228,22 @@ def build_library(problems: Sequence[str], *, runs: Callable[[str], bool] | None
                        tuple(skipped), time.perf_counter() - start, tuple(driven))
 
 
-@contextlib.contextmanager
 def _numba_only():
     """Every kernel through Numba (none from an earlier library) while the runs are seen."""
-    import os
-
     from clawlike.ahead.library import SWITCH
 
-    settings = {SWITCH: "0", "CLAWLIKE_QUIET_COMPILE": "1"}  # a build compiles, as said
+    return _environment({SWITCH: "0", QUIET: "1"})
+
+
+#: No "compiling kernels once" line: a build says what it compiles.
+QUIET = "CLAWLIKE_QUIET_COMPILE"
+
+
+@contextlib.contextmanager
+def _environment(settings: dict[str, str]):
+    """``os.environ`` with ``settings`` for the block, as it was after."""
+    import os
+
     before = {name: os.environ.get(name) for name in settings}
     os.environ.update(settings)
     try:

@@ -180,6 +180,17 @@ def test_resume_refuses_a_different_sweep(tmp_path, capsys):
     assert "(fixed Ls: not given there, 0.1 here)" in capsys.readouterr().err
 
 
+def test_a_quiet_sweep_that_keeps_nothing_says_so(tmp_path, capsys):
+    """--quiet without -o, --json or --figure keeps nothing of the results: said on stderr
+    (the sweep still runs: its exit status tells whether every member failed)."""
+    args = ["sweep", "dam-break", "--vary", "h_left=2,3", "--set", "nx=20", "--set",
+            "t_final=0.05", "--workers", "1", "--quiet"]
+    assert main(args) == 0
+    assert "shown nowhere and kept nowhere" in capsys.readouterr().err
+    assert main([*args, "-o", str(tmp_path / "s.nc")]) == 0
+    assert "kept nowhere" not in capsys.readouterr().err
+
+
 def test_a_single_varied_value_is_a_one_member_axis():
     """A number, or a NumPy scalar, given as a varied key's values is one value (as one
     text value is), not a TypeError."""

@@ -126,6 +126,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         plan = make_plan(args.problem, vary, sweep_values(args))  # the values as converted
         check_figure_sweep(dict(zip(plan.names, plan.values, strict=True)))
         check_figure_path(args.figure, overwrite=args.overwrite)
+    if args.quiet and not (args.output or args.json or args.figure):
+        print("clawlike: --quiet without -o, --json or --figure: the sweep's results are "
+              "shown nowhere and kept nowhere (only its exit status says how it went)",
+              file=sys.stderr)
     history = f"{now()}: clawlike " + " ".join(shlex.quote(a) for a in args.argv)
     try:
         with SignalGuard():

@@ -152,9 +152,10 @@ def _count_import_and_calls(numba) -> None:
 
 @contextlib.contextmanager
 def counted() -> Iterator[None]:
-    """Count the time spent in this block as compile time (loading compiled code that is
-    not a Numba dispatch, e.g. importing a generated driver module); a block or a
-    dispatch nested inside one counts once.
+    """Count the time spent in this block as compile time (a Numba dispatch for new
+    argument types, or loading compiled code outside one, e.g. importing a generated
+    driver module), and as :meth:`CompileClock.compiled` time when Numba compiled in
+    it; a block nested inside one counts once.
 
     Examples
     --------
@@ -168,12 +169,16 @@ def counted() -> Iterator[None]:
         yield
         return
     _DEPTH.value = 1
+    _STATE["compiling"] = False
     start = time.perf_counter()
     try:
         yield
     finally:
         _DEPTH.value = 0
-        _STATE["seconds"] += time.perf_counter() - start
+        elapsed = time.perf_counter() - start
+        _STATE["seconds"] += elapsed
+        if _STATE["compiling"]:  # a real compile happened in the block, not a cache load
+            _STATE["compiled_seconds"] += elapsed
 
 
 def _count_numba_calls(numba) -> None:
@@ -184,20 +189,8 @@ def _count_numba_calls(numba) -> None:
     original = Dispatcher._compile_for_args
 
     def timed(self, *args, **kws):
-        depth = getattr(_DEPTH, "value", 0)
-        if depth:
+        with counted():
             return original(self, *args, **kws)
-        _DEPTH.value = 1
-        _STATE["compiling"] = False
-        start = time.perf_counter()
-        try:
-            return original(self, *args, **kws)
-        finally:
-            _DEPTH.value = 0
-            elapsed = time.perf_counter() - start
-            _STATE["seconds"] += elapsed
-            if _STATE["compiling"]:  # a real compile, not a cache load
-                _STATE["compiled_seconds"] += elapsed
 
     class _FirstCompile(event.Listener):
         def on_start(self, event_):

@@ -133,7 +133,7 @@ class RunLoop:
             start, compiled = _time.perf_counter(), self._compile_clock.elapsed()
             on_frame(self)
             spent = _time.perf_counter() - start - (self._compile_clock.elapsed() - compiled)
-            self._output_seconds = getattr(self, "_output_seconds", 0.0) + spent
+            self._output_seconds += spent
 
     #: Advance by the compiled step driver (:mod:`clawlike.timeloop.compiled_step`) when
     #: every part of the run has a compiled form: True wherever it can, False never (the
@@ -241,7 +241,7 @@ class RunLoop:
                    "t_final_s": float(self.t), "wall_time_s": wall, "steps": self.steps,
                    "rejected_steps": self.rejected, "cells": self.grid.num_cells,
                    "dx_m": self.grid.dx, "compile_time_s": self._compile_clock.elapsed(),
-                   "output_time_s": getattr(self, "_output_seconds", 0.0)}
+                   "output_time_s": self._output_seconds}
         summary["ns_per_cell_step"] = (1e9 * wall / (self.steps * self.grid.num_cells)
                                        if self.steps else float("nan"))
         if self.monitor is not None:

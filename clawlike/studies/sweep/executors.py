@@ -142,7 +142,7 @@ def _run_pool(
     first, rest = tasks[-1], tasks[:-1]
     yield first[0], job(first[1])
     pending = collections.deque(rest)
-    seconds: list[float] = []  # the workers' (this member is likely the cheapest)
+    seconds: list[float] = []
     with _process_pool(workers, (problem, first[1])) as pool:
         queued: dict = {}
 
@@ -162,17 +162,12 @@ def _run_pool(
                     records = future.result()
                 except Exception as exc:  # noqa: BLE001 -- BrokenProcessPool and the like
                     records = [lost_record(values, exc) for _, values in chunk]
-                seconds += _run_seconds(records)
+                seconds += [r["summary"]["wall_time_s"] for r in records
+                            if isinstance(r.get("summary", {}).get("wall_time_s"), float)]
                 if pending:
                     submit()
                 for (flat, _), record in zip(chunk, records, strict=True):
                     yield flat, record
-
-
-def _run_seconds(records: list[dict]) -> list[float]:
-    """The run times of the members of ``records`` that ran [s]."""
-    return [r["summary"]["wall_time_s"] for r in records
-            if isinstance(r.get("summary", {}).get("wall_time_s"), float)]
 
 
 def dask():
